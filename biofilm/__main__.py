@@ -1,0 +1,5 @@
+import sys
+
+from biofilm.cli import main
+
+sys.exit(main())
