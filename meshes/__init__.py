@@ -1,0 +1,1 @@
+"""gmsh-generated axisymmetric meshes for the continuum model, cached by their parameters."""
