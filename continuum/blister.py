@@ -1,0 +1,318 @@
+"""The volume-controlled axisymmetric blister (eq. 7): a biofilm of volume V inflates the gel.
+
+Lengths are in units of the basal radius r_b and stresses in units of the shear modulus mu, so the
+solution at prescribed V is the solution at x = V / r_b^3 and
+
+    f(x) = U_e / (mu r_b^3),   p / mu = dU_e/dV = f'(x),   F(x) = x f'(x) - f(x),   h = u_z(0, 0) / r_b.
+
+Weak form (Lagrangian of the gel with the cavity pressure P as multiplier of the volume constraint)
+
+    L(u, q, P) = int psi(F, q) 2 pi R dA  -  P (V(u) - V_target),
+    V(u)       = int_{delaminated face} 2 pi (R + u_r) u_z (1 + du_r/dR) dR,
+
+where V(u) is the volume between the deformed face and the glass (divergence theorem; exact also when
+the face overhangs). dV/du is the follower pressure load on the deformed face, and its second variation
+is the load stiffness, so the tangent is the exact Hessian of L. Newton's method is bordered: with the
+tangent K and g = dV/dw, each iteration solves K a = -G and K b = g with one factorisation and sets
+dP = (V_target - V - g.a) / (g.b), dw = a + dP b. The pressure is thus an unknown and the problem stays
+well posed on a pressure plateau, where a pressure-controlled solve would not.
+"""
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+import ufl
+import dolfinx
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from biofilm import validate
+from continuum import _dolfinx as dfx
+from continuum.materials import deformation_gradient, lame_lambda, neo_hookean_mixed
+from continuum.mesh import load
+from continuum.solvers import direct_solver
+from meshes.blister import blister_msh, AXIS, BONDED, DELAMINATED
+
+DEFAULT_LEVEL = 1
+DEFAULT_R_OUT = 50.0
+
+
+class ConvergenceError(RuntimeError):
+    """Newton failed at a volume step even after cutback; carries the step and residual history."""
+
+    def __init__(self, message, history=None, step=None):
+        super().__init__(message)
+        self.history = history or []
+        self.step = step
+
+
+@dataclasses.dataclass
+class State:
+    """The converged solution at one volume (in units of r_b^3, mu)."""
+
+    x: float
+    f: float
+    p: float
+    h: float
+    newton_iterations: int
+
+    @property
+    def F(self):
+        """F = x f'(x) - f(x) (eq. 14)."""
+        return self.x * self.p - self.f
+
+
+class Blister:
+    """Incompressible (or compressible) neo-Hookean gel half-space inflated at prescribed volume.
+
+    Parameters
+    ----------
+    level : int
+        Mesh refinement level of :func:`meshes.blister.blister_msh` (each level halves cell sizes).
+    R_out : float
+        Truncation radius of the gel in units of r_b; the far boundary is traction-free.
+    nu : float
+        Poisson ratio; 0.5 (default) is exactly incompressible, otherwise in [0.3, 0.5).
+    degree : int
+        Polynomial degree of the displacement; the pressure field is continuous of degree - 1.
+    quadrature_degree : int
+        Quadrature degree of the cell integrals.
+    comm : MPI communicator
+    """
+
+    def __init__(self, level=DEFAULT_LEVEL, R_out=DEFAULT_R_OUT, nu=0.5, degree=2,
+                 quadrature_degree=4, cells_per_quarter=8, comm=MPI.COMM_WORLD):
+        self.nu = check_nu(nu)
+        self.level = validate.integer("level", level, minimum=0)
+        self.R_out = validate.positive("R_out", R_out)
+        self.comm = comm
+        path = blister_msh(self.level, self.R_out, cells_per_quarter) if comm.rank == 0 else None
+        path = comm.bcast(str(path) if path is not None else None, root=0)
+        self.mesh, _, self.facets = load(path, comm)
+        mesh = self.mesh
+        P2 = dfx.element(mesh, "Lagrange", degree, shape=(2,))
+        P1 = dfx.element(mesh, "Lagrange", degree - 1)
+        self.W = dfx.function_space(mesh, dfx.mixed_element([P2, P1]))
+        self.w = dolfinx.fem.Function(self.W)
+        u, q = ufl.split(self.w)
+        self.P = dolfinx.fem.Constant(mesh, PETSc.ScalarType(0.0))
+        R = ufl.SpatialCoordinate(mesh)[0]
+        inv_lambda = 0.0 if self.nu == 0.5 else 1.0 / lame_lambda(1.0, self.nu)
+
+        F = deformation_gradient(u, R)
+        psi = neo_hookean_mixed(F, q, mu=1.0, inv_lambda=inv_lambda)
+        dx = ufl.dx(metadata={"quadrature_degree": quadrature_degree})
+        ds = ufl.Measure("ds", domain=mesh, subdomain_data=self.facets,
+                         metadata={"quadrature_degree": quadrature_degree})
+        Pi = psi * 2 * math.pi * R * dx
+        volume = 2 * math.pi * (R + u[0]) * u[1] * (1 + u[0].dx(0)) * ds(DELAMINATED)
+        lagrangian = Pi - self.P * volume
+        dw, w_ = ufl.TrialFunction(self.W), ufl.TestFunction(self.W)
+        G = ufl.derivative(lagrangian, self.w, w_)
+        self._forms = {
+            "energy": dfx.form(Pi),
+            "volume": dfx.form(volume),
+            "G": dfx.form(G),
+            "K": dfx.form(ufl.derivative(G, self.w, dw)),
+            "g": dfx.form(ufl.derivative(volume, self.w, w_)),
+            "Jmin_expr": None,
+        }
+
+        fdim = mesh.topology.dim - 1
+        self.bcs = []
+        for tag, components in ((BONDED, (0, 1)), (AXIS, (0,))):
+            for c in components:
+                sub = self.W.sub(0).sub(c)
+                Vc, _ = sub.collapse()
+                dofs = dolfinx.fem.locate_dofs_topological((sub, Vc), fdim, self.facets.find(tag))
+                self.bcs.append(dolfinx.fem.dirichletbc(dolfinx.fem.Function(Vc), dofs, sub))
+
+        self.K = dolfinx.fem.petsc.create_matrix(self._forms["K"])
+        self.G = dolfinx.fem.petsc.create_vector(self._forms["G"])
+        self.g = dolfinx.fem.petsc.create_vector(self._forms["g"])
+        self.a = self.K.createVecRight()
+        self.b = self.K.createVecRight()
+        self.ksp = direct_solver(self.K, comm)
+        self._apex = self._apex_dof()
+        self.V = 0.0
+        self._tangent = None  # (b, g.b) at the last converged state, for the predictor
+        self.dofs = self.W.dofmap.index_map.size_global * self.W.dofmap.index_map_bs
+
+    # -- assembly -------------------------------------------------------------------------------
+    def _assemble_vector(self, vec, form):
+        with vec.localForm() as local:
+            local.set(0.0)
+        dolfinx.fem.petsc.assemble_vector(vec, form)
+        vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        dolfinx.fem.petsc.set_bc(vec, self.bcs)
+
+    def _assemble_tangent(self):
+        self.K.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(self.K, self._forms["K"], bcs=self.bcs)
+        self.K.assemble()
+
+    def scalar(self, name):
+        """Assemble one of the scalar forms ('energy', 'volume') over all ranks."""
+        return dfx.assemble_scalar(self.mesh, self._forms[name])
+
+    def _apex_dof(self):
+        sub = self.W.sub(0).sub(1)
+        Vc, _ = sub.collapse()
+        dofs = dolfinx.fem.locate_dofs_geometrical(
+            (sub, Vc), lambda X: np.logical_and(np.abs(X[0]) < 1e-12, np.abs(X[1]) < 1e-12))
+        return dofs[0]
+
+    def apex_height(self):
+        """u_z at (r, z) = (0, 0), the apex of the cavity (in units of r_b)."""
+        local = self.w.x.array[self._apex[0]] if len(self._apex) else -np.inf
+        return float(self.comm.allreduce(local, op=MPI.MAX))
+
+    def _update(self, vec, scale=1.0):
+        wvec = dfx.petsc_vec(self.w)
+        wvec.axpy(scale, vec)
+        wvec.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+
+    # -- solution -------------------------------------------------------------------------------
+    def snapshot(self):
+        """A copy of the current solution (for restoring after a failed step)."""
+        return self.w.x.array.copy(), float(self.P.value), self.V, self._tangent
+
+    def restore(self, snap):
+        """Restore a :meth:`snapshot`."""
+        array, P, V, tangent = snap
+        self.w.x.array[:] = array
+        self.P.value = P
+        self.V = V
+        self._tangent = tangent
+
+    def newton(self, V_target, rtol=1e-8, vtol=1e-10, floor=1e-6, max_iterations=12, predicted=None):
+        """Bordered Newton at prescribed volume; returns the iteration count or raises ConvergenceError.
+
+        Converged when the volume error is below ``vtol`` V_target and the residual is below ``rtol``
+        times the pressure load P |g|, or below ``floor`` P |g| and no longer decreasing (the round-off
+        floor of the direct solve, about 1e-9 on these graded meshes). ``predicted`` is the
+        (vector, dP) step already applied by :meth:`predict`; it is backtracked like a Newton step if it
+        inverts an element.
+        """
+        history = []
+        step, step_P = predicted if predicted is not None else (None, 0.0)
+        damping = 1.0
+        iteration = 0
+        while True:
+            self._assemble_vector(self.G, self._forms["G"])
+            self._assemble_vector(self.g, self._forms["g"])
+            volume = self.scalar("volume")
+            residual = self.G.norm()
+            if not (np.isfinite(residual) and np.isfinite(volume)):
+                # An element turned inside out (J <= 0, ln J undefined). dolfinx's NewtonSolver has no
+                # bordered system; here the step is simply halved back, up to 2^-10 of its length.
+                if step is None or damping < 2.0**-10:
+                    raise ConvergenceError("non-finite residual: an element inverted (J <= 0)", history)
+                damping *= 0.5
+                self._update(step, -damping)
+                self.P.value = float(self.P.value) - damping * step_P
+                continue
+            load = max(abs(float(self.P.value)) * self.g.norm(), 1e-300)
+            volume_error = abs(volume - V_target) / V_target
+            history.append((residual / load, volume_error))
+            stalled = len(history) > 1 and history[-1][0] <= floor and history[-1][0] > 0.5 * history[-2][0]
+            if iteration > 0 and volume_error <= vtol and (residual <= rtol * load or stalled):
+                self.V = V_target
+                self._tangent = (self.b.copy(), self.g.dot(self.b))
+                return iteration
+            if iteration == max_iterations:
+                break
+            iteration += 1
+            self._assemble_tangent()
+            self.ksp.setOperators(self.K)
+            self.G.scale(-1.0)
+            self.ksp.solve(self.G, self.a)
+            self.ksp.solve(self.g, self.b)
+            reason = self.ksp.getConvergedReason()
+            if reason < 0:
+                raise ConvergenceError(f"linear solver failed (KSP reason {reason})", history)
+            gb = self.g.dot(self.b)
+            dP = (V_target - volume - self.g.dot(self.a)) / gb
+            self.a.axpy(dP, self.b)
+            self._update(self.a)
+            self.P.value = float(self.P.value) + dP
+            step, step_P, damping = self.a, dP, 1.0
+        raise ConvergenceError(f"Newton did not converge in {max_iterations} iterations", history)
+
+    def predict(self, V_target):
+        """Tangent predictor: move along dw/dV = b / (g.b) from the last converged state."""
+        if self._tangent is None:
+            return None
+        b, gb = self._tangent
+        dV = V_target - self.V
+        step = b.copy()
+        step.scale(dV / gb)
+        self._update(step)
+        self.P.value = float(self.P.value) + dV / gb
+        return step, dV / gb
+
+    def state(self, iterations):
+        """The :class:`State` at the current (converged) solution."""
+        return State(x=self.V, f=self.scalar("energy"), p=float(self.P.value), h=self.apex_height(),
+                     newton_iterations=iterations)
+
+    def solve_to(self, V_target, max_step_ratio=2.0, max_cutbacks=10, log=None):
+        """Walk the volume from its current value to ``V_target`` along a logarithmic path.
+
+        The step (in log V) adapts: it grows by half after a step that converged in at most four
+        Newton iterations, shrinks after a slow one, and is halved when Newton fails (cutback). After
+        ``max_cutbacks`` consecutive failures ConvergenceError is raised with the step and the residual
+        history. Returns the State at V_target and the list of cutback events.
+        """
+        V_target = validate.positive("x", V_target)
+        events = []
+        total_iterations = 0
+        log_cap = math.log(max_step_ratio)
+        while self.V != V_target:
+            V0 = self.V
+            log_step = min(getattr(self, "_log_step", log_cap), log_cap)
+            for cutbacks in range(max_cutbacks + 1):
+                if V0 <= 0.0:
+                    V_next = V_target * 0.5**cutbacks  # first step from the undeformed, nearly linear
+                else:
+                    ratio = math.exp(log_step)
+                    V_next = min(V_target, V0 * ratio) if V_target > V0 else max(V_target, V0 / ratio)
+                snap = self.snapshot()
+                try:
+                    predicted = self.predict(V_next)
+                    iterations = self.newton(V_next, predicted=predicted)
+                except ConvergenceError as exc:
+                    self.restore(snap)
+                    events.append({"event": "cutback", "from": V0, "to": V_next, "reason": str(exc),
+                                   "history": exc.history})
+                    if log:
+                        log(f"cutback at V={V_next:.4g}: {exc}")
+                    log_step *= 0.5
+                    continue
+                total_iterations += iterations
+                if iterations <= 4:
+                    log_step *= 1.5
+                elif iterations > 8:
+                    log_step *= 0.7
+                self._log_step = log_step
+                break
+            else:
+                raise ConvergenceError(
+                    f"no convergence from V={V0:.6g} toward V={V_target:.6g} after {max_cutbacks} "
+                    f"cutbacks: {events[-1]['reason']}", events[-1]["history"], step=(V0, V_next))
+        return self.state(total_iterations), events
+
+    def destroy(self):
+        """Free the PETSc objects."""
+        for obj in (self.ksp, self.K, self.G, self.g, self.a, self.b):
+            obj.destroy()
+
+
+def check_nu(nu):
+    """The Poisson ratio must be 1/2 (incompressible) or lie in [0.3, 0.5)."""
+    v = validate.finite("nu", nu)
+    if v != 0.5 and not 0.3 <= v < 0.5:
+        raise ValueError(f"nu must be 0.5 or lie in [0.3, 0.5), got {nu!r}")
+    return v

@@ -1,0 +1,113 @@
+"""Axisymmetric half-space mesh for the blister problem, graded to the crack tip.
+
+The gel occupies z > 0, truncated at R_out; lengths are in units of the basal radius r_b. The mesh is
+built by gmsh as a structured triangulation of the rectangle
+
+    0 <= xi <= xi_max,  0 <= eta <= pi/2
+
+of oblate-spheroidal coordinates and mapped by  r + i z = cosh(xi + i eta).  The map sends
+
+* xi = 0      to the delaminated disc  z = 0, 0 <= r <= 1 (``DELAMINATED``),
+* eta = 0     to the bonded base       z = 0, 1 <= r <= cosh(xi_max) (``BONDED``),
+* eta = pi/2  to the axis              r = 0 (``AXIS``),
+* xi = xi_max to a spheroid of equatorial radius R_out = cosh(xi_max) (``FAR``),
+
+and the crack tip (r, z) = (1, 0) to the corner xi = eta = 0. Because the map is conformal, cells stay
+shape-regular while their size shrinks like sqrt(distance) toward the tip: the square-root crack-tip
+field is a smooth (linear) function of (xi, eta), which is what makes quadratic elements converge at
+their full rate. Every cell at the corner is split by the diagonal through the corner, so the map
+(locally w -> w^2, which doubles angles there) never flattens a cell.
+"""
+
+import math
+
+import numpy as np
+
+from meshes._gmsh import session
+from meshes.cache import cached_msh
+
+DELAMINATED, BONDED, AXIS, FAR = 1, 2, 3, 4
+TAGS = {"delaminated": DELAMINATED, "bonded": BONDED, "axis": AXIS, "far": FAR}
+
+
+def blister_msh(level=0, R_out=50.0, cells_per_quarter=8, directory=None):
+    """Path of a cached ``.msh`` of the graded blister mesh.
+
+    Parameters
+    ----------
+    level : int
+        Refinement level; each level halves the cell sizes (doubles the cells along each side).
+    R_out : float
+        Outer (equatorial) radius of the truncated gel, in units of r_b (> 2).
+    cells_per_quarter : int
+        Cells along the quarter eta in [0, pi/2] at level 0.
+    """
+    if not R_out > 2.0:
+        raise ValueError(f"R_out must be > 2 (in units of r_b), got {R_out!r}")
+    if int(level) < 0 or int(level) != level:
+        raise ValueError(f"level must be an integer >= 0, got {level!r}")
+    if int(cells_per_quarter) < 2:
+        raise ValueError(f"cells_per_quarter must be >= 2, got {cells_per_quarter!r}")
+    params = dict(level=int(level), R_out=float(R_out), n=int(cells_per_quarter) * 2 ** int(level))
+    return cached_msh("blister", params, lambda path: _build(path, params["R_out"], params["n"]),
+                      directory)
+
+
+def oblate_map(xi, eta):
+    """(r, z) = (cosh xi cos eta, sinh xi sin eta), the real and imaginary parts of cosh(xi + i eta)."""
+    return np.cosh(xi) * np.cos(eta), np.sinh(xi) * np.sin(eta)
+
+
+def cells_along(R_out, n_eta):
+    """Cells along xi for square cells in (xi, eta) when eta has ``n_eta`` cells."""
+    xi_max = math.acosh(R_out)
+    return max(2, round(xi_max / (0.5 * math.pi) * n_eta))
+
+
+def _build(path, R_out, n_eta):
+    xi_max = math.acosh(R_out)
+    n_xi = cells_along(R_out, n_eta)
+    with session("blister") as gmsh:
+        geo = gmsh.model.geo
+        corners = [geo.addPoint(0, 0, 0), geo.addPoint(xi_max, 0, 0),
+                   geo.addPoint(xi_max, 0.5 * math.pi, 0), geo.addPoint(0, 0.5 * math.pi, 0)]
+        bonded = geo.addLine(corners[0], corners[1])
+        far = geo.addLine(corners[1], corners[2])
+        axis = geo.addLine(corners[2], corners[3])
+        delaminated = geo.addLine(corners[3], corners[0])
+        surface = geo.addPlaneSurface([geo.addCurveLoop([bonded, far, axis, delaminated])])
+        for curve, n in ((bonded, n_xi), (far, n_eta), (axis, n_xi), (delaminated, n_eta)):
+            geo.mesh.setTransfiniteCurve(curve, n + 1)
+        # "Right" puts the diagonal of the corner cell through (xi, eta) = (0, 0); see module docstring.
+        geo.mesh.setTransfiniteSurface(surface, "Right", corners)
+        geo.synchronize()
+        gmsh.model.addPhysicalGroup(2, [surface], 1)
+        for curve, tag in ((delaminated, DELAMINATED), (bonded, BONDED), (axis, AXIS), (far, FAR)):
+            gmsh.model.addPhysicalGroup(1, [curve], tag)
+        gmsh.model.mesh.generate(2)
+        tags, coords, _ = gmsh.model.mesh.getNodes()
+        coords = coords.reshape(-1, 3)
+        r, z = oblate_map(coords[:, 0], coords[:, 1])
+        r[np.abs(r) < 1e-15] = 0.0  # cos(pi/2) is 6e-17, not 0: keep the axis exactly at r = 0
+        for tag, ri, zi in zip(tags, r, z):
+            gmsh.model.mesh.setNode(int(tag), [ri, zi, 0.0], [])
+        gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
+        gmsh.write(path)
+
+
+def describe(path):
+    """Number of nodes and triangles and the smallest cell area of a blister ``.msh``."""
+    with session("describe") as gmsh:
+        gmsh.open(str(path))
+        _, coords, _ = gmsh.model.mesh.getNodes()
+        types, _, nodes = gmsh.model.mesh.getElements(2)
+        xy = coords.reshape(-1, 3)[:, :2]
+        tri = nodes[0].reshape(-1, 3).astype(np.int64) - 1
+        tags, _, _ = gmsh.model.mesh.getNodes()
+        order = np.empty(int(tags.max()) + 1, dtype=np.int64)
+        order[tags.astype(np.int64)] = np.arange(tags.size)
+        p = xy[order[tri + 1]]
+        area = 0.5 * ((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+                      - (p[:, 2, 0] - p[:, 0, 0]) * (p[:, 1, 1] - p[:, 0, 1]))
+    return {"nodes": int(xy.shape[0]), "cells": int(tri.shape[0]), "min_area": float(np.abs(area).min()),
+            "signed_area_min": float(area.min()), "signed_area_max": float(area.max())}
