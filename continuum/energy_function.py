@@ -28,6 +28,7 @@ import bisect
 import csv
 import functools
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +36,9 @@ from scipy.interpolate import PchipInterpolator
 
 #: The shipped FEM table (written by the f-table command, never by this module).
 DEFAULT_TABLE = Path(__file__).resolve().parent / "data" / "f_table.csv"
+
+#: Environment variable naming another table to use instead of the shipped one.
+TABLE_ENV = "BIOFILM_F_TABLE"
 
 REQUIRED_COLUMNS = ("x", "f", "p", "F", "h")
 
@@ -361,14 +365,17 @@ def _load_cached(path, mtime):
 def load_default(path=None):
     """The shipped FEM table ``continuum/data/f_table.csv`` as an :class:`EnergyFunction`.
 
-    Cached per (path, modification time), so a table rewritten during a session is re-read.
+    The environment variable ``BIOFILM_F_TABLE`` (a path) overrides the shipped table, e.g. to
+    compare a refined FEM table without replacing the shipped one. Cached per (path, modification time), so a table rewritten during a session is re-read.
 
     Raises
     ------
     ValueError
         If the table is missing or malformed (one line naming the problem).
     """
-    path = Path(DEFAULT_TABLE if path is None else path).resolve()
+    if path is None:
+        path = os.environ.get(TABLE_ENV) or DEFAULT_TABLE
+    path = Path(path).resolve()
     if not path.is_file():
         raise ValueError(f"energy table not found: {path} (it is made by `biofilm f-table`)")
     return _load_cached(str(path), path.stat().st_mtime_ns)

@@ -194,11 +194,12 @@ class Trajectory:
     options: dict = field(default_factory=dict)
 
     def slope(self, decades=EXPONENT_WINDOW_DECADES):
-        """Secant slope of ln r_b against ln V over the last ``decades`` decades of the run."""
+        """Secant slope of ln r_b against ln V over the last ``decades`` decades of the run.
+
+        Runs shorter than ``decades`` use their whole span.
+        """
         lV = np.log(self.V)
-        lo = lV[-1] - decades * math.log(10.0)
-        if lo < lV[0]:
-            raise ValueError(f"the run spans less than {decades} decades")
+        lo = max(lV[-1] - decades * math.log(10.0), lV[0])
         lr_lo = np.interp(lo, lV, np.log(self.r_b))
         return float((math.log(self.r_b[-1]) - lr_lo) / (lV[-1] - lo))
 
