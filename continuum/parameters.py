@@ -184,3 +184,27 @@ def predict(agarose_percent, eta=ETA_WILD_TYPE, *, volume=None, cells=None, g=G_
         "agarose_percent": float(agarose_percent), "mu_Pa": params.mu, "eta_Pa_s_per_m": eta,
         "g_per_s": g, "r_i_m": r_i, "Gamma_N_per_m": Gamma, "method": s["method"],
     }
+
+
+def agarose_sweep(percents, eta=ETA_WILD_TYPE, *, cells=MATURE_CELLS, method="adaptive", ef=None,
+                  **kwargs):
+    """:func:`predict` over several agarose concentrations (one biofilm size, one strain).
+
+    Parameters
+    ----------
+    percents : array_like
+        Agarose concentrations (percent).
+    eta : float
+        Friction coefficient (Pa s / m).
+    cells : float
+        Biofilm size in cells.
+    **kwargs
+        Passed to :func:`predict` (g, r_i, Gamma).
+
+    Returns
+    -------
+    dict of list
+        Column name -> values, one per concentration (keys of :func:`predict`).
+    """
+    rows = [predict(c, eta, cells=cells, method=method, ef=ef, **kwargs) for c in percents]
+    return {key: [row[key] for row in rows] for key in rows[0]}

@@ -264,11 +264,9 @@ class RegimeMap:
         ax.clabel(cs, fmt="%g°", fontsize=7)
         lo, hi = max(self.M[0], self.H[0]), min(self.M[-1], self.H[-1])
         ax.plot([lo, hi], [lo, hi], "k--", lw=1.2)
-        ax.annotate("H/M = 1", (math.sqrt(lo * hi), math.sqrt(lo * hi)), rotation=0,
-                    xytext=(6, -12), textcoords="offset points", fontsize=8)
         handles = [Patch(color=c, label=n) for c, n in zip(colours, REGIMES)]
         handles.append(plt.Line2D([], [], color="k", lw=0.7, label="contact angle θ (deg)"))
-        handles.append(plt.Line2D([], [], color="k", ls="--", lw=1.2, label="H = M"))
+        handles.append(plt.Line2D([], [], color="k", ls="--", lw=1.2, label="H / M = 1"))
         for label, Mp, Hp in points or ():
             (line,) = ax.plot(Mp, Hp, "o-", ms=3, lw=1.2, label=label)
             handles.append(line)
