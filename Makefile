@@ -16,7 +16,7 @@ export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMPI_MCA_rmaps_base_oversubscribe := 1
 export OMP_NUM_THREADS ?= 1
 
-.PHONY: install run test test-fast test-debian13 test-debian12 test-other-release clean
+.PHONY: install run test test-fast test-debian13 test-debian12 test-other-release clean print-deb-packages
 
 install: $(VENV)/.installed
 	@scripts/ensure-debian-packages.sh $(DEB_PACKAGES)
@@ -45,6 +45,10 @@ test-debian12:
 
 test-other-release:
 	@if grep -q '^12' /etc/debian_version; then $(MAKE) test-debian13; else $(MAKE) test-debian12; fi
+
+# The one package list, read by scripts/chroot-test.sh.
+print-deb-packages:
+	@echo $(DEB_PACKAGES)
 
 clean:
 	rm -rf $(VENV) .pytest_cache build *.egg-info
