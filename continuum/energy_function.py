@@ -33,6 +33,7 @@ from pathlib import Path
 
 import numpy as np
 from scipy.interpolate import PchipInterpolator
+from scipy.optimize import brentq
 
 #: The shipped FEM table (written by the f-table command, never by this module).
 DEFAULT_TABLE = Path(__file__).resolve().parent / "data" / "f_table.csv"
@@ -267,26 +268,21 @@ class EnergyFunction:
         if not np.all(np.isfinite(v) & (v > 0)):
             raise ValueError("inverse_F needs finite values > 0")
         out = np.empty_like(v)
-        Fmin = float(self.table["F"][0])
         Fmax = float(self.table["F"][-1])
         for i, target in enumerate(v):
-            if target <= Fmin:
-                # (3/4) x^2 (1 + c x) = target: start from the pure asymptote, 3 Newton steps.
-                xx = math.sqrt(target / 0.75)
-                c = self._c_small["F"]
-                for _ in range(3):
-                    g = 0.75 * xx * xx * (1.0 + c * xx) - target
-                    xx -= g / (1.5 * xx + 2.25 * c * xx * xx)
-                out[i] = xx
-            elif target >= Fmax:
+            if target >= Fmax:
                 out[i] = (target / self.a_tail) ** (1.0 / self.b_tail)
-            else:
-                from scipy.optimize import brentq
+                continue
+            lt = math.log(target)
 
-                lt = math.log(target)
-                ln_F = self._ln["F"]
-                out[i] = math.exp(brentq(lambda s: float(ln_F(s)) - lt, self._lx_min,
-                                         self._lx_max, xtol=1e-14, rtol=1e-15))
+            def g(lx):
+                return math.log(self.F_dF_scalar(math.exp(lx))[0]) - lt
+
+            # bracket below x_max: F >= 3/4 x^2 (1 + c x) decreases to 0 as x -> 0
+            lo = self._lx_min
+            while g(lo) > 0.0:
+                lo -= 2.0 * (self._lx_max - self._lx_min) + 1.0
+            out[i] = math.exp(brentq(g, lo, self._lx_max, xtol=1e-14, rtol=1e-15))
         return float(out[0]) if np.ndim(value) == 0 else out.reshape(np.shape(value))
 
     def F_dF_scalar(self, x):

@@ -51,7 +51,7 @@ def agarose_modulus(percent):
     percent : float
         Agarose concentration in percent (mass); c = percent / 100.
     """
-    percent = validate.in_range("agarose percent", percent, 0.0, 100.0, lo_open=True)
+    percent = validate.in_range("agarose percent", percent, 0.0, 100.0, lo_open=True, hi_open=True)
     c = percent / 100.0
     return 10.0 ** (AGAROSE_SLOPE * math.log10(c) + AGAROSE_INTERCEPT)
 
