@@ -1,1 +1,19 @@
-"""Numba agent-based model of a growing colony under a confining gel (stands alone)."""
+"""Agent-based model of a bacterial colony growing between glass and a confining hydrogel.
+
+Supplementary Notes 1 of Nijjer et al. (Nature Physics 19, 1936, 2023), eqs. (1)-(6): cells are
+growing, dividing spherocylinders with two-layer Hertz contacts, JKR-like adhesion and friction on the
+glass; the gel is a lattice of coarse-grained particles joined by springs, adhered to the glass.
+
+Units throughout: length um, time h, force pN, hence stress pN/um^2 = Pa and energy pN um.
+
+Modules (one concept each): :mod:`params` (parameters), :mod:`state` (arrays of the scene),
+:mod:`geometry` (closest points), :mod:`contacts` (eqs. 1-6), :mod:`substrate` (glass),
+:mod:`gel` (particle gel), :mod:`neighbours` (cell lists), :mod:`forces` (assembly),
+:mod:`mobility` (drag tensors), :mod:`integrate` (adaptive step), :mod:`growth` (growth and
+division), :mod:`observables`, :mod:`io` (checkpoints, VTU, CSV), :mod:`plotting`,
+:mod:`simulation` (run loop) and :mod:`cli`.
+"""
+
+from agents.params import AgentParams
+
+__all__ = ["AgentParams"]

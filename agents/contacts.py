@@ -1,0 +1,142 @@
+"""Contact laws of Supplementary Notes 1: two-layer Hertz (eqs. 1, 3), cell-gel adhesion (eq. 4) and
+the moments about the cell centre (eqs. 2, 5, 6).
+
+Scalar laws return the magnitude along the unit vector ``e`` that points from the other body to the
+cell (so a positive value pushes the cell away). Each force has its energy, obtained by integrating
+the force over the overlap ``delta``; the tests check one against a finite difference of the other.
+"""
+
+import math
+
+import numba as nb
+
+from agents.geometry import point_segment, segment_segment
+
+
+@nb.njit(cache=True)
+def hertz_two_layer_force(delta, R_eq, E0, Ec, d_core):
+    """Repulsive two-layer Hertz force, eq. (1) (cells, ``R_eq = R``) and eq. (3) (cell-gel).
+
+    Parameters
+    ----------
+    delta : float
+        Overlap (um); no force for ``delta <= 0``.
+    R_eq : float
+        Radius in the Hertz law (um).
+    E0, Ec : float
+        Contact stiffnesses of the soft matrix layer and the rigid core (Pa).
+    d_core : float
+        Thickness ``R - R_c`` of the soft layer (um), where the law switches branch.
+    """
+    if delta <= 0.0:
+        return 0.0
+    root = math.sqrt(R_eq)
+    if delta < d_core:
+        return 2.5 * E0 * root * delta ** 1.5
+    return 2.5 * root * (E0 * d_core ** 1.5 + Ec * (delta - d_core) ** 1.5)
+
+
+@nb.njit(cache=True)
+def hertz_two_layer_energy(delta, R_eq, E0, Ec, d_core):
+    """Energy whose derivative in ``delta`` is eq. (1)/(3): the integral of the force from 0 to delta."""
+    if delta <= 0.0:
+        return 0.0
+    root = math.sqrt(R_eq)
+    if delta < d_core:
+        return E0 * root * delta ** 2.5
+    x = delta - d_core
+    return root * (E0 * d_core ** 2.5 + 2.5 * E0 * d_core ** 1.5 * x + Ec * x ** 2.5)
+
+
+@nb.njit(cache=True)
+def cell_gel_adhesion_force(delta, R_eq, gamma):
+    """Magnitude of the attractive cell-gel adhesion, eq. (4): pi a^2 gamma with a^2 = delta R_eq."""
+    if delta <= 0.0:
+        return 0.0
+    return math.pi * gamma * R_eq * delta
+
+
+@nb.njit(cache=True)
+def cell_gel_adhesion_energy(delta, R_eq, gamma):
+    """Energy of eq. (4): -(pi/2) gamma R_eq delta^2 (its derivative is minus the attraction)."""
+    if delta <= 0.0:
+        return 0.0
+    return -0.5 * math.pi * gamma * R_eq * delta * delta
+
+
+@nb.njit(cache=True)
+def equivalent_radius(R, R_gel):
+    """Equivalent contact radius of eq. (3): R_eq = 2 R_gel R / (R + R_gel)."""
+    return 2.0 * R_gel * R / (R + R_gel)
+
+
+@nb.njit(cache=True)
+def moment_about_centre(s, nx, ny, nz, fx, fy, fz):
+    """Moment ``s n x F`` of a force F applied at arclength ``s`` on the centre line, eqs. (2), (5), (6)."""
+    return (s * (ny * fz - nz * fy), s * (nz * fx - nx * fz), s * (nx * fy - ny * fx))
+
+
+@nb.njit(cache=True)
+def cell_cell_contact(ci, ni, li, cj, nj, lj, R, E0, Ec, d_core):
+    """Force and moment on cell i from cell j, eqs. (1) and (2); cell j gets the opposite force.
+
+    Parameters
+    ----------
+    ci, cj : array (3,)
+        Cell centres.
+    ni, nj : array (3,)
+        Unit orientations.
+    li, lj : float
+        Lengths of the cylindrical parts.
+
+    Returns
+    -------
+    fx, fy, fz, mx, my, mz, energy, delta : float
+        Force and moment about the centre of cell i, pair energy and overlap ``2R - |d|``.
+    """
+    s, t = segment_segment(ci[0], ci[1], ci[2], ni[0], ni[1], ni[2], 0.5 * li,
+                           cj[0], cj[1], cj[2], nj[0], nj[1], nj[2], 0.5 * lj)
+    dx = ci[0] + s * ni[0] - cj[0] - t * nj[0]
+    dy = ci[1] + s * ni[1] - cj[1] - t * nj[1]
+    dz = ci[2] + s * ni[2] - cj[2] - t * nj[2]
+    dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+    delta = 2.0 * R - dist
+    if delta <= 0.0 or dist == 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, delta
+    mag = hertz_two_layer_force(delta, R, E0, Ec, d_core)
+    fx = mag * dx / dist
+    fy = mag * dy / dist
+    fz = mag * dz / dist
+    mx, my, mz = moment_about_centre(s, ni[0], ni[1], ni[2], fx, fy, fz)
+    return fx, fy, fz, mx, my, mz, hertz_two_layer_energy(delta, R, E0, Ec, d_core), delta
+
+
+@nb.njit(cache=True)
+def cell_gel_contact(ci, ni, li, xk, R, R_gel, E0, Ec, d_core, gamma):
+    """Force and moment on a cell from one gel particle, eqs. (3)-(6); the particle gets -F.
+
+    The overlap is ``R + R_gel - |d|`` with ``d`` from the particle centre to the closest point of the
+    cell's centre line; the force is the Hertz repulsion (3) minus the adhesion (4) along ``d``.
+
+    Returns
+    -------
+    fx, fy, fz, mx, my, mz, energy, delta : float
+    """
+    s = point_segment(xk[0], xk[1], xk[2], ci[0], ci[1], ci[2], ni[0], ni[1], ni[2], 0.5 * li)
+    dx = ci[0] + s * ni[0] - xk[0]
+    dy = ci[1] + s * ni[1] - xk[1]
+    dz = ci[2] + s * ni[2] - xk[2]
+    dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+    delta = R + R_gel - dist
+    if delta <= 0.0 or dist == 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, delta
+    R_eq = equivalent_radius(R, R_gel)
+    mag = (hertz_two_layer_force(delta, R_eq, E0, Ec, d_core)
+           - cell_gel_adhesion_force(delta, R_eq, gamma))
+    fx = mag * dx / dist
+    fy = mag * dy / dist
+    fz = mag * dz / dist
+    mx, my, mz = moment_about_centre(s, ni[0], ni[1], ni[2], fx, fy, fz)
+    energy = (hertz_two_layer_energy(delta, R_eq, E0, Ec, d_core)
+              + cell_gel_adhesion_energy(delta, R_eq, gamma))
+    return fx, fy, fz, mx, my, mz, energy, delta

@@ -1,0 +1,227 @@
+"""Assembly of all forces and moments of a scene in two parallel loops over flat arrays.
+
+Loop 1 (one iteration per cell): cell-cell contacts (eqs. 1-2), cell-gel contacts (eqs. 3-6) and the
+glass. Loop 2 (one iteration per mobile gel particle): cell-gel contacts seen from the particle, the
+springs and the glass. Each pair is evaluated from both sides, which doubles the contact arithmetic
+but lets every iteration write only its own row: no atomics, and the summation order (hence every
+bit of the result) is independent of the thread count.
+"""
+
+import math
+
+import numba as nb
+import numpy as np
+
+from agents.contacts import cell_cell_contact, cell_gel_contact
+from agents.neighbours import bin_coords, build_cell_list
+from agents.substrate import cell_glass_contact, gel_glass_bond, gel_glass_repulsion
+
+# Layout of the packed parameter vector passed to the kernels.
+K_R, K_DCORE, K_E0, K_EC, K_RGEL, K_GAMMA, K_SIGMA0, K_KBOND, K_KWALL, K_SIZE = range(10)
+
+
+def pack(params, k_spring):
+    """Kernel parameter vector from :class:`~agents.params.AgentParams` and the gel spring k."""
+    kp = np.zeros(K_SIZE)
+    kp[K_R] = params.R
+    kp[K_DCORE] = params.R - params.R_c
+    kp[K_E0] = params.E0
+    kp[K_EC] = params.Ec
+    kp[K_RGEL] = params.R_gel
+    kp[K_GAMMA] = params.gamma_cell_gel
+    kp[K_SIGMA0] = params.sigma0
+    kp[K_KBOND] = params.gel_bond_stiffness_ratio * k_spring
+    kp[K_KWALL] = k_spring
+    return kp
+
+
+@nb.njit(cache=True)
+def grid_for(cpos, clen, R, R_gel, has_gel):
+    """Origin, bin size and shape of a grid over the cells whose bins exceed every contact range."""
+    lmax = 0.0
+    for i in range(clen.shape[0]):
+        lmax = max(lmax, clen[i])
+    h = lmax + 2.0 * R
+    if has_gel:
+        h = max(h, 0.5 * lmax + R + R_gel)
+    origin = np.empty(3)
+    shape = np.empty(3, dtype=np.int64)
+    for d in range(3):
+        lo = cpos[0, d]
+        hi = cpos[0, d]
+        for i in range(cpos.shape[0]):
+            lo = min(lo, cpos[i, d])
+            hi = max(hi, cpos[i, d])
+        origin[d] = lo - h
+        shape[d] = int(math.ceil((hi - lo + 2.0 * h) / h)) + 1
+    return origin, h, shape
+
+
+@nb.njit(cache=True, parallel=True)
+def assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp, use_lists,
+             fc, mc, fg, area, energies):
+    """Forces ``fc`` and moments ``mc`` on cells, forces ``fg`` on mobile gel particles, glass contact
+    areas ``area`` of cells, and the energies [cell-cell, cell-gel, cell-glass, springs, gel-glass].
+
+    Parameters
+    ----------
+    cpos, cori : (N, 3) centres and unit orientations; ``clen`` (N,) cylinder lengths.
+    gpos : (M, 3) gel particle positions; ``mobile`` int array of the particles that move.
+    bonded : (M,) bool, particle bonded to the glass at ``anchor`` (M, 3).
+    gstart, gnbr, gk, grest : the spring network in CSR form (see :func:`agents.gel.springs_to_csr`).
+    kp : packed parameters (:func:`pack`).
+    use_lists : bool; False evaluates all pairs (the O(N^2) reference used by the tests).
+    fc, mc, fg, area, energies : outputs, overwritten.
+    """
+    n = cpos.shape[0]
+    m = gpos.shape[0]
+    R = kp[K_R]
+    d_core = kp[K_DCORE]
+    E0 = kp[K_E0]
+    Ec = kp[K_EC]
+    R_gel = kp[K_RGEL]
+    gamma = kp[K_GAMMA]
+    origin, h, shape = grid_for(cpos, clen, R, R_gel, m > 0)
+    cstart, corder = build_cell_list(cpos, origin, h, shape)
+    gstart_bins, gorder = build_cell_list(gpos, origin, h, shape)
+    e_cc = np.zeros(n)
+    e_cg = np.zeros(n)
+    e_glass = np.zeros(n)
+    for i in nb.prange(n):
+        ci = cpos[i]
+        ni = cori[i]
+        li = clen[i]
+        fx = 0.0
+        fy = 0.0
+        fz = 0.0
+        mx = 0.0
+        my = 0.0
+        mz = 0.0
+        ecc = 0.0
+        ecg = 0.0
+        bi, bj, bk = bin_coords(ci[0], ci[1], ci[2], origin, h)
+        for a in range(27 if use_lists else 1):
+            if use_lists:
+                ii = bi + a % 3 - 1
+                jj = bj + (a // 3) % 3 - 1
+                kk = bk + a // 9 - 1
+                if ii < 0 or jj < 0 or kk < 0 or ii >= shape[0] or jj >= shape[1] or kk >= shape[2]:
+                    continue
+                b = ii + shape[0] * (jj + shape[1] * kk)
+                c_lo, c_hi = cstart[b], cstart[b + 1]
+                g_lo, g_hi = gstart_bins[b], gstart_bins[b + 1]
+            else:
+                c_lo, c_hi = 0, n
+                g_lo, g_hi = 0, m
+            for q in range(c_lo, c_hi):
+                j = corder[q] if use_lists else q
+                if j == i:
+                    continue
+                reach = 0.5 * (li + clen[j]) + 2.0 * R
+                dx = ci[0] - cpos[j, 0]
+                dy = ci[1] - cpos[j, 1]
+                dz = ci[2] - cpos[j, 2]
+                if dx * dx + dy * dy + dz * dz >= reach * reach:
+                    continue
+                r = cell_cell_contact(ci, ni, li, cpos[j], cori[j], clen[j], R, E0, Ec, d_core)
+                fx += r[0]
+                fy += r[1]
+                fz += r[2]
+                mx += r[3]
+                my += r[4]
+                mz += r[5]
+                ecc += 0.5 * r[6]
+            for q in range(g_lo, g_hi):
+                g = gorder[q] if use_lists else q
+                reach = 0.5 * li + R + R_gel
+                dx = ci[0] - gpos[g, 0]
+                dy = ci[1] - gpos[g, 1]
+                dz = ci[2] - gpos[g, 2]
+                if dx * dx + dy * dy + dz * dz >= reach * reach:
+                    continue
+                r = cell_gel_contact(ci, ni, li, gpos[g], R, R_gel, E0, Ec, d_core, gamma)
+                fx += r[0]
+                fy += r[1]
+                fz += r[2]
+                mx += r[3]
+                my += r[4]
+                mz += r[5]
+                ecg += r[6]
+        w = cell_glass_contact(ci, ni, li, R, E0, Ec, d_core, kp[K_SIGMA0])
+        fc[i, 0] = fx
+        fc[i, 1] = fy
+        fc[i, 2] = fz + w[0]
+        mc[i, 0] = mx + w[1]
+        mc[i, 1] = my + w[2]
+        mc[i, 2] = mz + w[3]
+        area[i] = w[5]
+        e_cc[i] = ecc
+        e_cg[i] = ecg
+        e_glass[i] = w[4]
+    nmob = mobile.shape[0]
+    e_spring = np.zeros(nmob)
+    e_wall = np.zeros(nmob)
+    k_bond = kp[K_KBOND]
+    k_wall = kp[K_KWALL]
+    for p in nb.prange(nmob):
+        g = mobile[p]
+        xg = gpos[g]
+        fx = 0.0
+        fy = 0.0
+        fz = 0.0
+        bi, bj, bk = bin_coords(xg[0], xg[1], xg[2], origin, h)
+        for a in range(27 if (use_lists and n > 0) else (1 if n > 0 else 0)):
+            if use_lists:
+                ii = bi + a % 3 - 1
+                jj = bj + (a // 3) % 3 - 1
+                kk = bk + a // 9 - 1
+                if ii < 0 or jj < 0 or kk < 0 or ii >= shape[0] or jj >= shape[1] or kk >= shape[2]:
+                    continue
+                b = ii + shape[0] * (jj + shape[1] * kk)
+                c_lo, c_hi = cstart[b], cstart[b + 1]
+            else:
+                c_lo, c_hi = 0, n
+            for q in range(c_lo, c_hi):
+                i = corder[q] if use_lists else q
+                reach = 0.5 * clen[i] + R + R_gel
+                dx = cpos[i, 0] - xg[0]
+                dy = cpos[i, 1] - xg[1]
+                dz = cpos[i, 2] - xg[2]
+                if dx * dx + dy * dy + dz * dz >= reach * reach:
+                    continue
+                r = cell_gel_contact(cpos[i], cori[i], clen[i], xg, R, R_gel, E0, Ec, d_core, gamma)
+                fx -= r[0]
+                fy -= r[1]
+                fz -= r[2]
+        es = 0.0
+        for s in range(gstart[g], gstart[g + 1]):
+            j = gnbr[s]
+            dx = gpos[j, 0] - xg[0]
+            dy = gpos[j, 1] - xg[1]
+            dz = gpos[j, 2] - xg[2]
+            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+            stretch = dist - grest[s]
+            tension = gk[s] * stretch
+            fx += tension * dx / dist
+            fy += tension * dy / dist
+            fz += tension * dz / dist
+            es += 0.25 * gk[s] * stretch * stretch
+        ew = 0.0
+        if bonded[g]:
+            bx, by, bz, eb = gel_glass_bond(xg[0], xg[1], xg[2], anchor[g, 0], anchor[g, 1],
+                                            anchor[g, 2], k_bond)
+            fx += bx
+            fy += by
+            fz += bz
+            ew += eb
+        up, eu = gel_glass_repulsion(xg[2], R_gel, k_wall)
+        fg[g, 0] = fx
+        fg[g, 1] = fy
+        fg[g, 2] = fz + up
+        e_spring[p] = es
+        e_wall[p] = ew + eu
+    energies[0] = e_cc.sum()
+    energies[1] = e_cg.sum()
+    energies[2] = e_glass.sum()
+    energies[3] = e_spring.sum()
+    energies[4] = e_wall.sum()

@@ -1,0 +1,297 @@
+"""The run loop: adaptive steps, growth, division, gel freezing and debonding, output, checkpoints.
+
+Order of operations in one accepted step of length dt (docs/agents.md, "Step control"):
+mechanics (Heun-Euler, :mod:`agents.integrate`) -> growth over dt -> divisions -> gel-glass
+debonding -> (every ``freeze_every`` steps) release of frozen gel particles near cells ->
+observables when ``t`` passes the next output time -> checkpoint every ``checkpoint_every`` steps.
+"""
+
+import math
+import os
+import sys
+import time
+
+import numpy as np
+from numpy.random import PCG64, Generator
+
+from agents import io
+from agents.gel import GelLattice, build_gel, near_cells
+from agents.growth import divide, draw_rate, grow, ready_to_divide
+from agents.integrate import Dynamics
+from agents.observables import measure
+from agents.params import AgentParams
+from agents.state import Cells, Clock, Gel
+
+_LATTICE_ARRAYS = ("reference", "fixed", "bottom", "anchor", "pairs", "stiffness", "rest")
+_LATTICE_SCALARS = ("k", "spacing", "half_width", "height")
+
+
+class Simulation:
+    """A colony growing from one cell on the glass under (optionally) a particle gel.
+
+    Parameters
+    ----------
+    params : AgentParams
+    generations : int
+        Stop when the colony has ``2**generations`` cells (1 <= generations <= 16).
+    seed : int
+        Seed of the PCG64 generator that draws every random number of the run.
+    out : str or None
+        Output directory (checkpoints, CSV, VTU snapshots, figure); None writes nothing.
+    checkpoint_every : int
+        Accepted steps between checkpoints (a killed run loses at most this many).
+    output_interval : float
+        Simulated hours between rows of the observables time series.
+    freeze_every : int
+        Accepted steps between checks that release frozen gel particles near cells.
+    progress : bool
+        Show a tqdm progress bar (cells) on stderr.
+    """
+
+    def __init__(self, params=None, generations=10, seed=0, out=None, checkpoint_every=2000,
+                 output_interval=0.25, freeze_every=10, progress=False, snapshots=True):
+        from biofilm import validate
+
+        self.params = (params or AgentParams()).validate()
+        self.generations = validate.integer("generations", generations, minimum=0)
+        if self.generations > 16:
+            raise ValueError(f"generations must be <= 16, got {generations}")
+        self.seed = validate.integer("seed", seed, minimum=0)
+        self.checkpoint_every = validate.integer("checkpoint_every", checkpoint_every, minimum=1)
+        self.output_interval = validate.positive("output_interval", output_interval)
+        self.freeze_every = validate.integer("freeze_every", freeze_every, minimum=1)
+        self.out = out
+        self.progress = progress
+        self.snapshots = snapshots
+        self.rng = Generator(PCG64(self.seed))
+        self.cells = Cells.founder(self.params, float(draw_rate(self.rng, self.params, 1)[0]))
+        self.clock = Clock(dt=self.params.dt_initial)
+        self.lattice = None
+        self.gel = None
+        if self.params.gel:
+            self.lattice = build_gel(self.params, 2 ** self.generations, self.cells.pos,
+                                     self.cells.ori, self.cells.length)
+            m = self.lattice.n
+            active = np.zeros(m, dtype=bool) if self.params.gel_freeze_distance > 0 else ~self.lattice.fixed
+            self.gel = Gel(pos=self.lattice.reference.copy(), active=active,
+                           bonded=self.lattice.bonded.copy())
+            self._release_near_cells()
+        self.dynamics = Dynamics(self.params, self.lattice)
+        self.seconds = 0.0
+        self._snap_generation = 0
+
+    # ----------------------------------------------------------------- gel bookkeeping
+    def _mobile(self):
+        if self.gel is None:
+            return np.zeros(0, dtype=np.int64)
+        return np.flatnonzero(self.gel.active & ~self.lattice.fixed).astype(np.int64)
+
+    def _gel_arrays(self):
+        if self.gel is None:
+            return np.zeros((0, 3)), np.zeros(0, dtype=np.bool_)
+        return self.gel.pos, self.gel.bonded
+
+    def _release_near_cells(self):
+        """Unfreeze (for good) the gel particles within gel_freeze_distance of a cell."""
+        if self.gel is None or self.params.gel_freeze_distance <= 0:
+            return
+        candidates = np.flatnonzero(~self.gel.active & ~self.lattice.fixed).astype(np.int64)
+        if len(candidates) == 0:
+            return
+        hit = near_cells(self.gel.pos, candidates, self.cells.pos, self.cells.ori,
+                         self.cells.length, self.params.gel_freeze_distance)
+        self.gel.active[candidates[hit]] = True
+
+    def _debond(self, mobile):
+        """Break gel-glass bonds whose elastic energy exceeds Gamma times the particle's area."""
+        if self.gel is None or len(mobile) == 0:
+            return
+        p = self.params
+        k_bond = p.gel_bond_stiffness_ratio * self.lattice.k
+        u = self.gel.pos[mobile] - self.lattice.anchor[mobile]
+        energy = 0.5 * k_bond * np.einsum("ij,ij->i", u, u)
+        broken = self.gel.bonded[mobile] & (energy > p.Gamma * self.lattice.spacing ** 2)
+        self.gel.bonded[mobile[broken]] = False
+
+    # ----------------------------------------------------------------- main loop
+    @property
+    def target_cells(self):
+        return 2 ** self.generations
+
+    def done(self):
+        return self.cells.n >= self.target_cells
+
+    def step(self):
+        """Advance by one accepted step (retrying rejected ones); return the dt taken."""
+        p = self.params
+        mobile = self._mobile()
+        gpos, bonded = self._gel_arrays()
+        k1 = None
+        dt = self.clock.dt
+        while True:
+            ok, pos, ori, gnew, dt_next, k1 = self.dynamics.step(self.cells, gpos, mobile, bonded,
+                                                                  dt, k1)
+            if ok:
+                break
+            self.clock.rejected += 1
+            dt = dt_next
+        self.cells.pos, self.cells.ori = pos, ori
+        if self.gel is not None:
+            self.gel.pos = gnew
+        grow(self.cells, p.R, dt)
+        which = ready_to_divide(self.cells, p.R)
+        if len(which):
+            self.cells = divide(self.cells, which, self.rng, p)
+        self._debond(mobile)
+        self.clock.t += dt
+        self.clock.dt = dt_next
+        self.clock.steps += 1
+        if self.clock.steps % self.freeze_every == 0:
+            self._release_near_cells()
+        return dt
+
+    def observe(self):
+        """Observables of the current scene plus time and step counters."""
+        row = {"t_h": self.clock.t, "steps": self.clock.steps, "dt_h": self.clock.dt}
+        row.update(measure(self.cells, self.params, self.gel, self.lattice))
+        row["gel_active"] = int(self._mobile().shape[0])
+        return row
+
+    def run(self, max_seconds=None):
+        """Run until the target number of cells; return the summary dict."""
+        from tqdm import tqdm
+
+        if self.out:
+            os.makedirs(self.out, exist_ok=True)
+        bar = tqdm(total=self.target_cells, initial=self.cells.n, file=sys.stderr, unit="cells",
+                   disable=not self.progress, dynamic_ncols=True)
+        start = time.perf_counter()
+        base_seconds = self.seconds
+        try:
+            while not self.done():
+                if self.clock.t >= self.clock.next_output:
+                    self.clock.series.append(self.observe())
+                    self.clock.next_output += self.output_interval
+                n_before = self.cells.n
+                self.step()
+                if self.cells.n != n_before:
+                    bar.update(min(self.cells.n, self.target_cells) - bar.n)
+                    self._maybe_snapshot()
+                if self.out and self.clock.steps % self.checkpoint_every == 0:
+                    self.seconds = base_seconds + time.perf_counter() - start
+                    self.checkpoint()
+                if max_seconds is not None and time.perf_counter() - start > max_seconds:
+                    break
+        finally:
+            bar.close()
+        self.seconds = base_seconds + time.perf_counter() - start
+        final = self.observe()
+        self.clock.series.append(final)
+        if self.out:
+            self.checkpoint()
+            io.write_series(os.path.join(self.out, io.SERIES), self.clock.series)
+            self._snapshot("final")
+            try:
+                from agents.plotting import colony_figure
+
+                colony_figure(self.cells, self.params, os.path.join(self.out, "colony.png"),
+                              gel=self.gel, lattice=self.lattice)
+            except ImportError:
+                pass
+        return self.summary(final)
+
+    def summary(self, final=None):
+        final = final or self.observe()
+        return {"cells": self.cells.n,
+                "gel_particles": 0 if self.gel is None else self.gel.n,
+                "gel_particles_active": final["gel_active"],
+                "generations": math.log2(self.cells.n),
+                "r_b_um": final["r_b_um"], "height_um": final["height_um"],
+                "theta_deg": final["theta_deg"], "steps": self.clock.steps,
+                "rejected_steps": self.clock.rejected, "seconds": self.seconds,
+                "t_h": self.clock.t, "max_overlap_over_R": final["max_overlap_over_R"],
+                "nematic_order": final["nematic_order"],
+                "vertical_fraction": final["vertical_fraction"],
+                "debonded_radius_um": final["debonded_radius_um"],
+                "volume_um3": final["volume_um3"], "seed": self.seed, "out": self.out}
+
+    # ----------------------------------------------------------------- files
+    def _maybe_snapshot(self):
+        g = int(math.floor(math.log2(self.cells.n)))
+        if self.out and self.snapshots and g > self._snap_generation:
+            self._snap_generation = g
+            self._snapshot(f"g{g:02d}")
+
+    def _snapshot(self, tag):
+        if not self.snapshots:
+            return
+        folder = os.path.join(self.out, "snapshots")
+        os.makedirs(folder, exist_ok=True)
+        io.write_cells_vtu(os.path.join(folder, f"cells_{tag}.vtu"), self.cells, self.params.R)
+        if self.gel is not None:
+            io.write_gel_vtu(os.path.join(folder, f"gel_{tag}.vtu"), self.gel, self.lattice)
+
+    def state_arrays(self):
+        """All arrays that define the state (for checkpoints and determinism checks)."""
+        c = self.cells
+        arrays = {"cell_pos": c.pos, "cell_ori": c.ori, "cell_length": c.length,
+                  "cell_birth_length": c.birth_length, "cell_rate": c.rate,
+                  "cell_generation": c.generation}
+        if self.gel is not None:
+            arrays.update({"gel_pos": self.gel.pos, "gel_active": self.gel.active,
+                           "gel_bonded": self.gel.bonded})
+            for name in _LATTICE_ARRAYS:
+                arrays["lattice_" + name] = getattr(self.lattice, name)
+        return arrays
+
+    def checkpoint(self):
+        """Write ``out/checkpoint.npz`` atomically."""
+        meta = {"params": self.params.to_dict(), "generations": self.generations, "seed": self.seed,
+                "checkpoint_every": self.checkpoint_every, "output_interval": self.output_interval,
+                "freeze_every": self.freeze_every, "rng": self.rng.bit_generator.state,
+                "clock": {"t": self.clock.t, "dt": self.clock.dt, "steps": self.clock.steps,
+                          "rejected": self.clock.rejected, "next_output": self.clock.next_output,
+                          "series": self.clock.series},
+                "seconds": self.seconds, "snap_generation": self._snap_generation}
+        if self.lattice is not None:
+            meta["lattice"] = {k: float(getattr(self.lattice, k)) for k in _LATTICE_SCALARS}
+        io.save_checkpoint(os.path.join(self.out, io.CHECKPOINT), self.state_arrays(), meta)
+
+    @classmethod
+    def resume(cls, out, progress=False, generations=None):
+        """Continue the run whose last checkpoint is in ``out``."""
+        path = os.path.join(out, io.CHECKPOINT)
+        if not os.path.exists(path):
+            raise ValueError(f"no checkpoint to resume in {out}")
+        arrays, meta = io.load_checkpoint(path)
+        sim = cls.__new__(cls)
+        sim.params = AgentParams.from_dict(meta["params"])
+        sim.generations = meta["generations"] if generations is None else int(generations)
+        sim.seed = meta["seed"]
+        sim.checkpoint_every = meta["checkpoint_every"]
+        sim.output_interval = meta["output_interval"]
+        sim.freeze_every = meta["freeze_every"]
+        sim.out = out
+        sim.progress = progress
+        sim.snapshots = True
+        sim.rng = Generator(PCG64())
+        sim.rng.bit_generator.state = meta["rng"]
+        sim.cells = Cells(arrays["cell_pos"], arrays["cell_ori"], arrays["cell_length"],
+                          arrays["cell_birth_length"], arrays["cell_rate"],
+                          arrays["cell_generation"])
+        clock = meta["clock"]
+        sim.clock = Clock(t=clock["t"], dt=clock["dt"], steps=clock["steps"],
+                          rejected=clock["rejected"], next_output=clock["next_output"],
+                          series=clock["series"])
+        sim.lattice = None
+        sim.gel = None
+        if "gel_pos" in arrays:
+            lat = {name: arrays["lattice_" + name] for name in _LATTICE_ARRAYS}
+            lat.update(meta["lattice"])
+            sim.lattice = GelLattice(bonded=arrays["gel_bonded"].copy(), **lat)
+            sim.gel = Gel(pos=arrays["gel_pos"], active=arrays["gel_active"],
+                          bonded=arrays["gel_bonded"])
+        sim.dynamics = Dynamics(sim.params, sim.lattice)
+        sim.seconds = meta["seconds"]
+        sim._snap_generation = meta["snap_generation"]
+        return sim

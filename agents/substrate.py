@@ -1,0 +1,146 @@
+"""The glass at z = 0: cell-glass repulsion, JKR-like adhesion and contact area; gel-glass bonds.
+
+Cell-glass law (docs/agents.md, section "Substrate"). Along the centre line of a cell the overlap with
+the glass is ``delta(s) = R - z(s)``, linear in ``s``. Each line element ``ds`` carries the energy
+
+    e(delta) ds = [F_H(delta) - 2 sigma0 sqrt(R delta)] ds,
+
+where ``F_H`` is the two-layer Hertz law of eq. (1) with ``R_eq = R`` (so that a vertical cell meets the
+glass exactly like a sphere obeys eq. (1)), and ``2 sqrt(R delta)`` is the contact width of a cylinder
+with the seed's relation ``a = sqrt(delta R)`` (adhesion = sigma0 times the contact area). Because
+``delta`` is linear in ``s``, the energy of the cell is ``U = l (E(d+) - E(d-)) / (d+ - d-)`` with ``E`` the
+antiderivative of ``e`` and ``d+-`` the overlaps of the two ends; the force is the exact gradient of U,
+returned as two vertical forces at the ends of the centre line.
+"""
+
+import math
+
+import numba as nb
+
+from agents.contacts import hertz_two_layer_energy, hertz_two_layer_force
+
+# Relative half-width below which divided differences switch to their Taylor series (avoids the
+# cancellation for cells lying flat, whose two ends have nearly equal overlaps).
+_SERIES_BELOW = 1.0e-4
+
+
+@nb.njit(cache=True)
+def _line_energy_antiderivative(delta, R, E0, Ec, d_core, sigma0):
+    if delta <= 0.0:
+        return 0.0
+    return (hertz_two_layer_energy(delta, R, E0, Ec, d_core)
+            - (4.0 / 3.0) * sigma0 * math.sqrt(R) * delta ** 1.5)
+
+
+@nb.njit(cache=True)
+def line_energy_density(delta, R, E0, Ec, d_core, sigma0):
+    """Energy per unit centre-line length ``e(delta)`` of the cell-glass contact (pN)."""
+    if delta <= 0.0:
+        return 0.0
+    return hertz_two_layer_force(delta, R, E0, Ec, d_core) - 2.0 * sigma0 * math.sqrt(R * delta)
+
+
+@nb.njit(cache=True)
+def _line_energy_derivatives(delta, R, E0, Ec, d_core, sigma0):
+    """First three derivatives of ``e`` (used only by the Taylor branch, delta > 0 off the kink)."""
+    root = math.sqrt(R)
+    if delta < d_core:
+        k = E0 * root
+        x = delta
+    else:
+        k = Ec * root
+        x = delta - d_core
+    e1 = 3.75 * k * math.sqrt(x) - sigma0 * root / math.sqrt(delta)
+    e2 = 1.875 * k / math.sqrt(x) + 0.5 * sigma0 * root * delta ** -1.5
+    e3 = -0.9375 * k * x ** -1.5 - 0.75 * sigma0 * root * delta ** -2.5
+    return e1, e2, e3
+
+
+@nb.njit(cache=True)
+def cell_glass_end_forces(d_plus, d_minus, length, R, E0, Ec, d_core, sigma0):
+    """Energy of one cell on the glass and the vertical forces at its two centre-line ends.
+
+    Parameters
+    ----------
+    d_plus, d_minus : float
+        Overlaps ``R - z`` of the ends ``c +- (l/2) n``.
+    length : float
+        Length of the cylindrical part.
+
+    Returns
+    -------
+    energy, f_plus, f_minus : float
+        ``U`` and ``-dU/dz`` at each end (positive = upwards).
+    """
+    if d_plus <= 0.0 and d_minus <= 0.0:
+        return 0.0, 0.0, 0.0
+    c = 0.5 * (d_plus + d_minus)
+    h = 0.5 * (d_plus - d_minus)
+    away = min(c, abs(c - d_core))
+    if d_plus > 0.0 and d_minus > 0.0 and abs(h) < _SERIES_BELOW * away:
+        e0 = line_energy_density(c, R, E0, Ec, d_core, sigma0)
+        e1, e2, e3 = _line_energy_derivatives(c, R, E0, Ec, d_core, sigma0)
+        phi = e0 + e2 * h * h / 6.0
+        dphi_plus = 0.5 * (e1 + e2 * h / 3.0 + e3 * h * h / 6.0)
+        dphi_minus = 0.5 * (e1 - e2 * h / 3.0 + e3 * h * h / 6.0)
+    else:
+        ep = _line_energy_antiderivative(d_plus, R, E0, Ec, d_core, sigma0)
+        em = _line_energy_antiderivative(d_minus, R, E0, Ec, d_core, sigma0)
+        gap = d_plus - d_minus
+        phi = (ep - em) / gap
+        dphi_plus = (line_energy_density(d_plus, R, E0, Ec, d_core, sigma0) - phi) / gap
+        dphi_minus = (phi - line_energy_density(d_minus, R, E0, Ec, d_core, sigma0)) / gap
+    # dU/dz = -dU/ddelta, so the upward force is +l dPhi/ddelta.
+    return length * phi, length * dphi_plus, length * dphi_minus
+
+
+@nb.njit(cache=True)
+def cell_glass_contact_area(d_plus, d_minus, length, R):
+    """Cell-glass contact area ``int 2 sqrt(R delta(s)) ds`` (um^2), which weights the friction."""
+    if d_plus <= 0.0 and d_minus <= 0.0:
+        return 0.0
+    root = math.sqrt(R)
+    c = 0.5 * (d_plus + d_minus)
+    h = 0.5 * (d_plus - d_minus)
+    if d_plus > 0.0 and d_minus > 0.0 and abs(h) < _SERIES_BELOW * c:
+        return length * 2.0 * root * (math.sqrt(c) - h * h * c ** -1.5 / 24.0)
+    ap = (4.0 / 3.0) * root * max(d_plus, 0.0) ** 1.5
+    am = (4.0 / 3.0) * root * max(d_minus, 0.0) ** 1.5
+    return length * (ap - am) / (d_plus - d_minus)
+
+
+@nb.njit(cache=True)
+def cell_glass_contact(ci, ni, li, R, E0, Ec, d_core, sigma0):
+    """Force, moment about the centre, energy and contact area of a cell on the glass.
+
+    Returns
+    -------
+    fz, mx, my, mz, energy, area : float
+        The force is vertical; the moment is ``(l/2) n x z (f+ - f-)``.
+    """
+    half = 0.5 * li
+    d_plus = R - (ci[2] + half * ni[2])
+    d_minus = R - (ci[2] - half * ni[2])
+    energy, fp, fm = cell_glass_end_forces(d_plus, d_minus, li, R, E0, Ec, d_core, sigma0)
+    area = cell_glass_contact_area(d_plus, d_minus, li, R)
+    lever = half * (fp - fm)
+    # n x z = (n_y, -n_x, 0)
+    return fp + fm, lever * ni[1], -lever * ni[0], 0.0, energy, area
+
+
+@nb.njit(cache=True)
+def gel_glass_bond(x, y, z, ax, ay, az, k_bond):
+    """Linear spring of a bonded gel particle to its anchor on the glass: force and energy."""
+    ux = x - ax
+    uy = y - ay
+    uz = z - az
+    return -k_bond * ux, -k_bond * uy, -k_bond * uz, 0.5 * k_bond * (ux * ux + uy * uy + uz * uz)
+
+
+@nb.njit(cache=True)
+def gel_glass_repulsion(z, R_gel, k_wall):
+    """Linear repulsion keeping a gel particle above the glass (z >= R_gel): upward force, energy."""
+    overlap = R_gel - z
+    if overlap <= 0.0:
+        return 0.0, 0.0
+    return k_wall * overlap, 0.5 * k_wall * overlap * overlap
