@@ -201,7 +201,7 @@ class EnergyFunction:
             out[lo] = small_x_asymptote(name, x[lo]) * (1.0 + self._c_small[name] * x[lo])
         if hi.any():
             out[hi] = self._tail(name, x[hi])
-        return float(out) if scalar else out
+        return out.item() if scalar else out
 
     def _tail(self, name, x):
         F = self.a_tail * x ** self.b_tail
@@ -246,7 +246,7 @@ class EnergyFunction:
             out[lo] = 1.5 * x[lo] + 2.25 * c * x[lo] ** 2
         if hi.any():
             out[hi] = self.b_tail * self.a_tail * x[hi] ** (self.b_tail - 1.0)
-        return float(out) if scalar else out
+        return out.item() if scalar else out
 
     def err_f(self, x):
         """Error estimate of f at x: the table's relative error interpolated in ln x, times f."""
@@ -254,7 +254,7 @@ class EnergyFunction:
         lx = np.clip(np.log(x), self._lx_min, self._lx_max)
         rel = np.exp(np.interp(lx, np.log(self.x_table), self._lerr))
         out = np.where(rel < 1e-200, 0.0, rel) * self._eval("f", x)
-        return float(out) if scalar else out
+        return out.item() if scalar else out
 
     def inverse_F(self, value):
         """The x > 0 with F(x) = value (F is increasing). Used for the onset M F(V*) = 1.

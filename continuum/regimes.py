@@ -251,6 +251,7 @@ class RegimeMap:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         from matplotlib.colors import BoundaryNorm, ListedColormap
+        from matplotlib.lines import Line2D
         from matplotlib.patches import Patch
 
         colours = ["#9ecae1", "#fdae6b", "#a1d99b"]
@@ -265,8 +266,8 @@ class RegimeMap:
         lo, hi = max(self.M[0], self.H[0]), min(self.M[-1], self.H[-1])
         ax.plot([lo, hi], [lo, hi], "k--", lw=1.2)
         handles = [Patch(color=c, label=n) for c, n in zip(colours, REGIMES)]
-        handles.append(plt.Line2D([], [], color="k", lw=0.7, label="contact angle θ (deg)"))
-        handles.append(plt.Line2D([], [], color="k", ls="--", lw=1.2, label="H / M = 1"))
+        handles.append(Line2D([], [], color="k", lw=0.7, label="contact angle θ (deg)"))
+        handles.append(Line2D([], [], color="k", ls="--", lw=1.2, label="H / M = 1"))
         for label, Mp, Hp in points or ():
             (line,) = ax.plot(Mp, Hp, "o-", ms=3, lw=1.2, label=label)
             handles.append(line)
