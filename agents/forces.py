@@ -57,8 +57,7 @@ def grid_for(cpos, clen, R, R_gel, has_gel):
     return origin, h, shape
 
 
-@nb.njit(cache=True, parallel=True)
-def assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp, use_lists,
+def _assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp, use_lists,
              fc, mc, fg, area, energies):
     """Forces ``fc`` and moments ``mc`` on cells, forces ``fg`` on mobile gel particles, glass contact
     areas ``area`` of cells, and the energies [cell-cell, cell-gel, cell-glass, springs, gel-glass].
@@ -225,3 +224,18 @@ def assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, g
     energies[2] = e_glass.sum()
     energies[3] = e_spring.sum()
     energies[4] = e_wall.sum()
+
+
+# The same loops compiled twice: threads pay off only for large scenes (benchmarks/agents_parallel.py
+# measures the crossover), and on a loaded machine a parallel region costs milliseconds.
+assemble_serial = nb.njit(cache=True)(_assemble)
+assemble_parallel = nb.njit(cache=True, parallel=True)(_assemble)
+PARALLEL_ABOVE = 3000
+
+
+def assemble(*args, parallel=None):
+    """Dispatch to the serial or threaded kernel (``parallel=None``: threaded above
+    ``PARALLEL_ABOVE`` cells plus mobile gel particles)."""
+    if parallel is None:
+        parallel = args[0].shape[0] + args[4].shape[0] > PARALLEL_ABOVE
+    return (assemble_parallel if parallel else assemble_serial)(*args)

@@ -95,12 +95,12 @@ def springs_to_csr(n_nodes, pairs, stiffness, rest):
             both_r[order].astype(np.float64))
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def spring_forces(x, start, neighbour, k, rest, out):
     """Add the spring forces to ``out`` (M, 3) and return the spring energy.
 
-    Each spring is evaluated from both ends so the parallel loop has no write conflicts and the sum
-    order, hence the result, does not depend on the number of threads.
+    Each spring is evaluated from both ends (as in :func:`agents.forces.assemble`), so every
+    iteration writes only its own row.
     """
     n = x.shape[0]
     energy_per = np.zeros(n)

@@ -22,7 +22,7 @@ from agents.forces import assemble, pack
 from agents.mobility import cell_velocities
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def advance(cpos, cori, clen, gpos, mobile, vc, wc, vg, dt, out_cpos, out_cori, out_gpos):
     """Explicit update: positions by ``dt v``, orientations rotated by ``dt w`` and renormalised."""
     for i in nb.prange(cpos.shape[0]):
@@ -81,6 +81,7 @@ class Dynamics:
             self.kp = pack(params, 0.0)
             self.anchor = np.zeros((0, 3))
         self.use_lists = True
+        self.parallel = None  # None: by scene size (agents.forces.PARALLEL_ABOVE)
         self.energies = np.zeros(5)
         self.evaluations = 0
 
@@ -93,7 +94,8 @@ class Dynamics:
         area = np.zeros(n)
         start, nbr, k, rest = self.csr
         assemble(cells.pos, cells.ori, cells.length, gpos, mobile, bonded, self.anchor, start, nbr,
-                 k, rest, self.kp, self.use_lists, fc, mc, fg, area, self.energies)
+                 k, rest, self.kp, self.use_lists, fc, mc, fg, area, self.energies,
+                 parallel=self.parallel)
         self.evaluations += 1
         return fc, mc, fg, area
 

@@ -16,7 +16,7 @@ A gel particle has the isotropic drag ``gel_drag``; frozen and boundary particle
 import numba as nb
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def cell_velocities(fc, mc, area, clen, R, eta_ambient, eta, normal_ratio, vc, wc):
     """Linear velocities ``vc`` and angular velocities ``wc`` (perpendicular to the axis) of cells."""
     for i in nb.prange(fc.shape[0]):

@@ -45,8 +45,8 @@ class AgentParams:
     normal_drag_ratio : float
         Drag against motion normal to the glass, as a multiple of ``eta`` (choice: 1.0).
     eta_ambient : float
-        Isotropic drag per cell length (pN h/um^2) standing for the viscous matrix (choice: 1.0;
-        the ABM's 0.072 makes the step 15 times smaller, see docs/agents.md).
+        Isotropic drag per cell length (pN h/um^2) standing for the viscous matrix (choice: 10;
+        the ABM's 0.072 makes the stable step over 100 times smaller, see docs/agents.md).
     gel : bool
         Whether the confining gel is present.
     gel_E : float
@@ -65,14 +65,15 @@ class AgentParams:
     gel_bond_stiffness_ratio : float
         Stiffness of a gel-glass bond relative to a gel spring (choice: 1.0).
     gel_drag : float
-        Drag of one gel particle (pN h/um) (choice: relaxation of a bond in ~1e-4 h).
+        Drag of one gel particle (pN h/um) (choice: 50, a bond relaxes in ~1e-3 h and the
+        gel around the colony in ~0.1 h, fast against the growth time 1/g = 1.7 h).
     gel_box_factor : float
         Half-width of the gel box as a multiple of the expected final colony radius (choice: 3).
     gel_freeze_distance : float
         Gel particles farther than this from every cell centre line stay frozen (um); <= 0 never
         freezes (choice: 12).
     tolerance : float
-        Local error tolerance of the adaptive step per step (um). Choice: 2e-3.
+        Local error tolerance of the adaptive step per step (um). Choice: 1e-2 (= R/80).
     max_step_fraction : float
         Maximum displacement per step as a fraction of R. Choice: 0.05.
     dt_initial, dt_max, dt_min : float
@@ -91,7 +92,7 @@ class AgentParams:
     sigma0: float = 100.0
     eta: float = 720.0
     normal_drag_ratio: float = 1.0
-    eta_ambient: float = 1.0
+    eta_ambient: float = 10.0
     gel: bool = True
     gel_E: float = 3750.0
     R_gel: float = 2.8
@@ -100,10 +101,10 @@ class AgentParams:
     Gamma: float = 0.02 * N_PER_M
     r_i: float = 5.0
     gel_bond_stiffness_ratio: float = 1.0
-    gel_drag: float = 1.0
+    gel_drag: float = 50.0
     gel_box_factor: float = 3.0
     gel_freeze_distance: float = 12.0
-    tolerance: float = 2.0e-3
+    tolerance: float = 1.0e-2
     max_step_fraction: float = 0.05
     dt_initial: float = 1.0e-4
     dt_max: float = 5.0e-3

@@ -157,8 +157,12 @@ class Simulation:
         row["gel_active"] = int(self._mobile().shape[0])
         return row
 
-    def run(self, max_seconds=None):
-        """Run until the target number of cells; return the summary dict."""
+    def run(self, max_seconds=None, max_steps=None):
+        """Run until the target number of cells; return the summary dict.
+
+        ``max_seconds`` / ``max_steps`` stop early *without* the final checkpoint and outputs, exactly
+        as if the process had been killed there (used to test ``resume``); the summary is returned.
+        """
         from tqdm import tqdm
 
         if self.out:
@@ -180,8 +184,11 @@ class Simulation:
                 if self.out and self.clock.steps % self.checkpoint_every == 0:
                     self.seconds = base_seconds + time.perf_counter() - start
                     self.checkpoint()
-                if max_seconds is not None and time.perf_counter() - start > max_seconds:
-                    break
+                if ((max_seconds is not None and time.perf_counter() - start > max_seconds)
+                        or (max_steps is not None and self.clock.steps >= max_steps)):
+                    bar.close()
+                    self.seconds = base_seconds + time.perf_counter() - start
+                    return self.summary()
         finally:
             bar.close()
         self.seconds = base_seconds + time.perf_counter() - start

@@ -29,8 +29,10 @@ class Cells:
 
     @classmethod
     def founder(cls, params, rate):
-        """One cell lying along x on the glass at the origin."""
-        return cls(pos=np.array([[0.0, 0.0, params.R]]), ori=np.array([[1.0, 0.0, 0.0]]),
+        """One cell lying along x on the glass at the origin, at its adhesive equilibrium height
+        ``R - 4 sigma0 / (15 E0)`` (where the glass line energy of :mod:`agents.substrate` is stationary)."""
+        z = params.R - min(4.0 * params.sigma0 / (15.0 * params.E0), 0.5 * (params.R - params.R_c))
+        return cls(pos=np.array([[0.0, 0.0, z]]), ori=np.array([[1.0, 0.0, 0.0]]),
                    length=np.array([params.birth_length]),
                    birth_length=np.array([params.birth_length]), rate=np.array([rate]),
                    generation=np.zeros(1, dtype=np.int64))

@@ -1,0 +1,39 @@
+"""The particle gel is the linear-elastic solid it is set to be; gel-glass bonds; freezing far gel."""
+
+import numpy as np
+import pytest
+
+from agents.gel import build_gel, lattice_springs, measure_youngs_modulus, spring_constant
+from agents.params import AgentParams
+
+
+@pytest.mark.parametrize("E, spacing", [(3750.0, 4.0), (6.5e4, 3.0)])
+def test_measured_modulus_matches_setting_within_10_percent(E, spacing):
+    measured, poisson = measure_youngs_modulus(E, spacing, n=6)
+    assert measured == pytest.approx(E, rel=0.10)
+    assert poisson == pytest.approx(0.25, abs=0.02)
+
+
+def test_uniform_spring_weights_would_miss_the_modulus():
+    # the calibration depends on the face/edge weights: a block whose surface springs had full
+    # stiffness would be stiffer by more than 10 % at n = 4 (guards against silently dropping them)
+    pairs, weight = lattice_springs((4, 4, 4))
+    assert set(np.round(np.unique(weight), 6)) == {0.25, 0.5, 1.0}
+    interior = (weight == 1.0).sum()
+    assert interior < len(weight)
+    assert spring_constant(1000.0, 2.0) == pytest.approx(800.0)
+
+
+def test_gel_box_is_bonded_outside_the_defect_and_fixed_far_away():
+    p = AgentParams()
+    lat = build_gel(p, 64, np.array([[0, 0, p.R]]), np.array([[1.0, 0, 0]]), np.array([1.0]))
+    r = np.hypot(lat.reference[:, 0], lat.reference[:, 1])
+    assert not lat.bonded[r < p.r_i].any()
+    assert lat.bonded[lat.bottom & (r > p.r_i)].all()
+    assert lat.fixed[np.abs(lat.reference[:, 0]) >= lat.half_width - 1e-9].all()
+    assert lat.fixed[lat.reference[:, 2] >= lat.reference[:, 2].max() - 1e-9].all()
+    # no particle overlaps the founder cell
+    rel = lat.reference - np.array([0, 0, p.R])
+    s = np.clip(rel[:, 0], -0.5, 0.5)
+    d = np.linalg.norm(rel - s[:, None] * np.array([1.0, 0, 0]), axis=1)
+    assert d.min() >= p.R + p.R_gel

@@ -1,0 +1,139 @@
+"""Runs: determinism, checkpoint/resume (also after SIGKILL), CLI errors, frozen far gel vs full gel."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from agents.params import AgentParams
+from agents.simulation import Simulation
+
+BIOFILM = os.path.join(os.path.dirname(sys.executable), "biofilm")
+
+
+def _arrays_equal(a, b):
+    assert a.keys() == b.keys()
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
+@pytest.mark.parametrize("gel", [False, True])
+def test_same_seed_gives_bit_identical_state(gel):
+    runs = []
+    for _ in range(2):
+        sim = Simulation(AgentParams(gel=gel), generations=3, seed=5)
+        sim.run()
+        runs.append(sim)
+    _arrays_equal(runs[0].state_arrays(), runs[1].state_arrays())
+    assert runs[0].clock.steps == runs[1].clock.steps
+    other = Simulation(AgentParams(gel=gel), generations=3, seed=6)
+    other.run()
+    assert not np.array_equal(other.cells.pos[:4], runs[0].cells.pos[:4])
+
+
+def test_resume_gives_the_same_final_state(tmp_path):
+    p = AgentParams(gel=True)
+    full = Simulation(p, generations=3, seed=2, out=str(tmp_path / "full"), checkpoint_every=50,
+                      snapshots=False)
+    full.run()
+    part = Simulation(p, generations=3, seed=2, out=str(tmp_path / "part"), checkpoint_every=50,
+                      snapshots=False)
+    part.run(max_steps=full.clock.steps // 2 + 17)  # "killed" 17 steps after a checkpoint or so
+    resumed = Simulation.resume(str(tmp_path / "part"))
+    assert resumed.clock.steps % 50 == 0 and resumed.clock.steps < full.clock.steps
+    resumed.snapshots = False
+    resumed.run()
+    _arrays_equal(full.state_arrays(), resumed.state_arrays())
+    assert resumed.clock.series == full.clock.series or [
+        {k: v for k, v in r.items()} for r in resumed.clock.series] == full.clock.series
+    with open(tmp_path / "full" / "observables.csv") as a, open(tmp_path / "part" / "observables.csv") as b:
+        assert a.read() == b.read()
+
+
+def _cli(*args, **kw):
+    return subprocess.run([BIOFILM, "agents", *args], capture_output=True, text=True, **kw)
+
+
+@pytest.mark.parametrize("bad", [["--R-c", "0.8"], ["--R-c", "1.2"], ["--E0", "-1"],
+                                 ["--Ec", "-5"], ["--dt", "0"], ["--gel-stiffness", "-3"],
+                                 ["--friction", "-1"], ["--generations", "2.5"],
+                                 ["--tolerance", "0"]])
+def test_bad_parameters_exit_2_and_write_nothing(tmp_path, bad):
+    out = tmp_path / "out"
+    res = _cli(*bad, "--out", str(out), "--json", "--generations", "1") if "--generations" not in bad \
+        else _cli(*bad, "--out", str(out), "--json")
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.startswith("error: ") and len(res.stderr.strip().splitlines()) == 1
+    assert res.stdout == ""
+    assert not out.exists()
+
+
+def test_cli_json_summary_and_outputs(tmp_path):
+    out = tmp_path / "run"
+    res = _cli("--generations", "3", "--seed", "1", "--out", str(out), "--json")
+    assert res.returncode == 0, res.stderr
+    summary = json.loads(res.stdout)
+    for key in ("cells", "gel_particles", "generations", "r_b_um", "height_um", "theta_deg", "steps",
+                "seconds", "max_overlap_over_R"):
+        assert key in summary
+    assert summary["cells"] >= 8 and summary["gel_particles"] > 0
+    assert 0 < summary["theta_deg"] < 180
+    assert (out / "observables.csv").exists() and (out / "checkpoint.npz").exists()
+    assert (out / "snapshots" / "cells_final.vtu").exists()
+    assert (out / "snapshots" / "gel_final.vtu").exists()
+    assert (out / "colony.png").exists()
+    import meshio
+
+    mesh = meshio.read(out / "snapshots" / "cells_final.vtu")
+    assert len(mesh.points) == 2 * summary["cells"]
+    assert not [f for f in os.listdir(out) if f.startswith(".tmp-")]
+
+
+@pytest.mark.slow
+def test_sigkill_then_resume_matches_uninterrupted_run(tmp_path):
+    args = ["--generations", "5", "--seed", "3", "--checkpoint-every", "200", "--no-progress",
+            "--json"]
+    ref = _cli(*args, "--out", str(tmp_path / "ref"))
+    assert ref.returncode == 0, ref.stderr
+    out = tmp_path / "killed"
+    proc = subprocess.Popen([BIOFILM, "agents", *args, "--out", str(out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while not (out / "checkpoint.npz").exists() and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    from agents.io import load_checkpoint
+
+    _, meta = load_checkpoint(out / "checkpoint.npz")  # readable: never half-written
+    assert meta["clock"]["steps"] % 200 == 0
+    res = _cli("--resume", "--out", str(out), "--no-progress", "--json")
+    assert res.returncode == 0, res.stderr
+    a, b = json.loads(ref.stdout), json.loads(res.stdout)
+    for key in ("cells", "steps", "r_b_um", "height_um", "theta_deg", "max_overlap_over_R"):
+        assert a[key] == b[key], key
+    a_arr, _ = load_checkpoint(tmp_path / "ref" / "checkpoint.npz")
+    b_arr, _ = load_checkpoint(out / "checkpoint.npz")
+    _arrays_equal(a_arr, b_arr)
+
+
+def test_frozen_far_gel_changes_nothing_near_the_cells():
+    """Freezing gel particles farther than gel_freeze_distance from every cell against moving all of
+    them: the cells' trajectory over the first generations agrees to a small fraction of R."""
+    full = Simulation(AgentParams(gel_freeze_distance=0.0), generations=3, seed=4)
+    frozen = Simulation(AgentParams(), generations=3, seed=4)
+    assert frozen._mobile().shape[0] < full._mobile().shape[0]
+    for sim in (full, frozen):
+        while sim.clock.t < 3.0:
+            sim.step()
+    assert full.cells.n == frozen.cells.n
+    diff = np.abs(full.cells.pos - frozen.cells.pos).max()
+    # the adaptive steps differ (far particles move in one run only), so agreement is to the
+    # tolerance of the step control, not to the last bit
+    assert diff < 0.02 * AgentParams().R
