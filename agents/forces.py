@@ -37,13 +37,14 @@ def pack(params, k_spring):
 
 @nb.njit(cache=True)
 def grid_for(cpos, clen, R, R_gel, has_gel):
-    """Origin, bin size and shape of a grid over the cells whose bins exceed every contact range."""
+    """Origin, bin size and shape of a grid over the cells whose bins exceed the contact range:
+    cell-cell (``l_max + 2R``) without gel, cell-gel (``l_max/2 + R + R_gel``) with it."""
     lmax = 0.0
     for i in range(clen.shape[0]):
         lmax = max(lmax, clen[i])
     h = lmax + 2.0 * R
     if has_gel:
-        h = max(h, 0.5 * lmax + R + R_gel)
+        h = 0.5 * lmax + R + R_gel
     origin = np.empty(3)
     shape = np.empty(3, dtype=np.int64)
     for d in range(3):
@@ -80,9 +81,12 @@ def _assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, 
     Ec = kp[K_EC]
     R_gel = kp[K_RGEL]
     gamma = kp[K_GAMMA]
-    origin, h, shape = grid_for(cpos, clen, R, R_gel, m > 0)
+    # Two grids: cells binned at the cell-cell range, and cells and gel binned at the cell-gel range.
+    origin, h, shape = grid_for(cpos, clen, R, R_gel, False)
     cstart, corder = build_cell_list(cpos, origin, h, shape)
-    gstart_bins, gorder = build_cell_list(gpos, origin, h, shape)
+    g_origin, g_h, g_shape = grid_for(cpos, clen, R, R_gel, True)
+    gcstart, gcorder = build_cell_list(cpos, g_origin, g_h, g_shape)
+    gstart_bins, gorder = build_cell_list(gpos, g_origin, g_h, g_shape)
     e_cc = np.zeros(n)
     e_cg = np.zeros(n)
     e_glass = np.zeros(n)
@@ -108,10 +112,8 @@ def _assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, 
                     continue
                 b = ii + shape[0] * (jj + shape[1] * kk)
                 c_lo, c_hi = cstart[b], cstart[b + 1]
-                g_lo, g_hi = gstart_bins[b], gstart_bins[b + 1]
             else:
                 c_lo, c_hi = 0, n
-                g_lo, g_hi = 0, m
             for q in range(c_lo, c_hi):
                 j = corder[q] if use_lists else q
                 if j == i:
@@ -130,6 +132,19 @@ def _assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, 
                 my += r[4]
                 mz += r[5]
                 ecc += 0.5 * r[6]
+        bi, bj, bk = bin_coords(ci[0], ci[1], ci[2], g_origin, g_h)
+        for a in range((27 if use_lists else 1) if m > 0 else 0):
+            if use_lists:
+                ii = bi + a % 3 - 1
+                jj = bj + (a // 3) % 3 - 1
+                kk = bk + a // 9 - 1
+                if (ii < 0 or jj < 0 or kk < 0 or ii >= g_shape[0] or jj >= g_shape[1]
+                        or kk >= g_shape[2]):
+                    continue
+                b = ii + g_shape[0] * (jj + g_shape[1] * kk)
+                g_lo, g_hi = gstart_bins[b], gstart_bins[b + 1]
+            else:
+                g_lo, g_hi = 0, m
             for q in range(g_lo, g_hi):
                 g = gorder[q] if use_lists else q
                 reach = 0.5 * li + R + R_gel
@@ -168,20 +183,21 @@ def _assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, 
         fx = 0.0
         fy = 0.0
         fz = 0.0
-        bi, bj, bk = bin_coords(xg[0], xg[1], xg[2], origin, h)
+        bi, bj, bk = bin_coords(xg[0], xg[1], xg[2], g_origin, g_h)
         for a in range(27 if (use_lists and n > 0) else (1 if n > 0 else 0)):
             if use_lists:
                 ii = bi + a % 3 - 1
                 jj = bj + (a // 3) % 3 - 1
                 kk = bk + a // 9 - 1
-                if ii < 0 or jj < 0 or kk < 0 or ii >= shape[0] or jj >= shape[1] or kk >= shape[2]:
+                if (ii < 0 or jj < 0 or kk < 0 or ii >= g_shape[0] or jj >= g_shape[1]
+                        or kk >= g_shape[2]):
                     continue
-                b = ii + shape[0] * (jj + shape[1] * kk)
-                c_lo, c_hi = cstart[b], cstart[b + 1]
+                b = ii + g_shape[0] * (jj + g_shape[1] * kk)
+                c_lo, c_hi = gcstart[b], gcstart[b + 1]
             else:
                 c_lo, c_hi = 0, n
             for q in range(c_lo, c_hi):
-                i = corder[q] if use_lists else q
+                i = gcorder[q] if use_lists else q
                 reach = 0.5 * clen[i] + R + R_gel
                 dx = cpos[i, 0] - xg[0]
                 dy = cpos[i, 1] - xg[1]

@@ -186,12 +186,9 @@ def build_gel(params, n_cells_final, cells_pos, cells_ori, cells_len):
     pairs, weight = lattice_springs((nx, ny, nz))
     fixed = (ii == 0) | (ii == nx - 1) | (jj == 0) | (jj == ny - 1) | (kk == nz - 1)
     bottom = kk == 0
-    keep = np.ones(len(ref), dtype=bool)
-    for c, n, l in zip(cells_pos, cells_ori, cells_len):
-        rel = ref - c
-        s = np.clip(rel @ n, -0.5 * l, 0.5 * l)
-        dist = np.linalg.norm(rel - s[:, None] * n[None, :], axis=1)
-        keep &= dist >= params.R + params.R_gel
+    keep = ~near_cells(ref, np.arange(len(ref), dtype=np.int64), np.asarray(cells_pos, float),
+                       np.asarray(cells_ori, float), np.asarray(cells_len, float),
+                       params.R + params.R_gel)
     new_id = -np.ones(len(ref), dtype=np.int64)
     new_id[keep] = np.arange(keep.sum())
     good = keep[pairs[:, 0]] & keep[pairs[:, 1]]

@@ -151,3 +151,153 @@ class Dynamics:
         advance(cells.pos, cells.ori, cells.length, gpos, mobile, 0.5 * (vc1 + vc2),
                 0.5 * (wc1 + wc2), 0.5 * (vg1 + vg2), dt, pos_h, ori_h, gpos_h)
         return True, pos_h, ori_h, gpos_h, dt_next, None
+
+
+def chebyshev_coefficients(stages, damping):
+    """Coefficients of the first-order damped Runge-Kutta-Chebyshev method (Verwer et al.).
+
+    With ``w0 = 1 + damping / s^2`` and ``w1 = T_s(w0) / T_s'(w0)`` the stages are
+    ``W_1 = y + mu~_1 dt f(y)``, ``W_j = mu_j W_{j-1} + nu_j W_{j-2} + mu~_j dt f(W_{j-1})``; the
+    real stability interval is about ``[-(2 - 4 damping / 3) s^2, 0]``.
+
+    Returns
+    -------
+    mu, nu, mu_tilde : arrays (s + 1,) (index 0 unused), and the stability bound beta.
+    """
+    s = stages
+    w0 = 1.0 + damping / (s * s)
+    # Chebyshev polynomials T_j(w0) and the derivative T_s'(w0)
+    t = np.zeros(s + 1)
+    dtn = np.zeros(s + 1)
+    t[0], t[1] = 1.0, w0
+    dtn[0], dtn[1] = 0.0, 1.0
+    for j in range(2, s + 1):
+        t[j] = 2.0 * w0 * t[j - 1] - t[j - 2]
+        dtn[j] = 2.0 * t[j - 1] + 2.0 * w0 * dtn[j - 1] - dtn[j - 2]
+    w1 = t[s] / dtn[s]
+    b = 1.0 / t
+    mu = np.zeros(s + 1)
+    nu = np.zeros(s + 1)
+    mut = np.zeros(s + 1)
+    mut[1] = b[1] * w1
+    for j in range(2, s + 1):
+        mu[j] = 2.0 * b[j] * w0 / b[j - 1]
+        nu[j] = -b[j] / b[j - 2]
+        mut[j] = 2.0 * b[j] * w1 / b[j - 1]
+    beta = (w0 + 1.0) * dtn[s] / t[s]  # = T_s(w0)... stability bound, ~ (2 - 4 damping / 3) s^2
+    return mu, nu, mut, beta
+
+
+class ChebyshevStepper:
+    """Explicit stabilised step (first-order damped Runge-Kutta-Chebyshev) for the stiff contacts.
+
+    The contact stiffness of the rigid cores (Ec) makes the overdamped system stiff, with real
+    negative eigenvalues (symmetric stiffness times diagonal mobility). An s-stage Chebyshev method
+    is stable for dt * rho <= beta(s) ~ 1.93 s^2, so the cost grows like sqrt(rho dt) instead of
+    rho dt. The step dt is set by the displacement rule only (``max_step_fraction * R`` for the
+    fastest cell end or particle, and ``dt_max``); the number of stages by the spectral radius rho,
+    estimated with a nonlinear power iteration every ``rho_every`` steps and after divisions. A step
+    whose result moves anything by more than twice the allowed displacement, or is not finite, is
+    rejected and retried with half the step and a fresh rho, so a run cannot blow up.
+    """
+
+    def __init__(self, dynamics, damping=0.05, rho_every=20, safety=1.2):
+        self.dyn = dynamics
+        self.damping = damping
+        self.rho_every = rho_every
+        self.safety = safety
+        self.rho = None
+        self.since_rho = 0
+        self._v = None
+        self._coefficients = {}
+        self.last_stages = 0
+
+    def _pack(self, cells, gpos, mobile):
+        return np.concatenate([cells.pos.ravel(), cells.ori.ravel(), gpos[mobile].ravel()])
+
+    def _unpack(self, y, cells, gpos, mobile):
+        n = cells.n
+        pos = y[:3 * n].reshape(n, 3)
+        ori = y[3 * n:6 * n].reshape(n, 3)
+        g = gpos.copy()
+        if len(mobile):
+            g[mobile] = y[6 * n:].reshape(-1, 3)
+        trial = type(cells)(pos, ori, cells.length, cells.birth_length, cells.rate,
+                            cells.generation)
+        return trial, g
+
+    def _rate(self, y, cells, gpos, mobile, bonded):
+        trial, g = self._unpack(y, cells, gpos, mobile)
+        vc, wc, vg = self.dyn.velocities(trial, g, mobile, bonded)
+        return np.concatenate([vc.ravel(), np.cross(wc, trial.ori).ravel(), vg.ravel()]), (vc, wc, vg)
+
+    def spectral_radius(self, y, f0, cells, gpos, mobile, bonded, iterations=6):
+        """Nonlinear power iteration for the largest |eigenvalue| of the Jacobian of f at y (1/h)."""
+        # start from f0 (not from the last eigenvector) so that rho is a function of the state alone
+        # and a resumed run repeats it bit for bit
+        v = f0.copy()
+        if not np.any(v):
+            v = np.random.default_rng(0).standard_normal(y.shape)
+        eta = 1.0e-7 * max(1.0, float(np.abs(y).max()))
+        rho = 0.0
+        for _ in range(iterations):
+            z = y + eta * v / np.linalg.norm(v)
+            fz, _ = self._rate(z, cells, gpos, mobile, bonded)
+            diff = fz - f0
+            rho_new = np.linalg.norm(diff) / np.linalg.norm(z - y)
+            if np.linalg.norm(diff) == 0.0:
+                break
+            v = diff
+            converged = rho > 0 and abs(rho_new - rho) < 0.05 * rho
+            rho = rho_new
+            if converged:
+                break
+        return rho
+
+    def step(self, cells, gpos, mobile, bonded, dt_hint, structure_changed=False):
+        """One accepted step; returns (pos, ori, gpos, dt_taken, dt_next, rejected_count)."""
+        p = self.dyn.params
+        limit = p.max_step_fraction * p.R
+        y0 = self._pack(cells, gpos, mobile)
+        f0, k0 = self._rate(y0, cells, gpos, mobile, bonded)
+        if structure_changed or self.rho is None or self.since_rho >= self.rho_every:
+            self.rho = self.spectral_radius(y0, f0, cells, gpos, mobile, bonded)
+            self.since_rho = 0
+        self.since_rho += 1
+        speed = largest_motion(cells.length, p.R, *k0)
+        dt = min(p.dt_max, 2.0 * dt_hint)
+        if speed > 0:
+            dt = min(dt, limit / speed)
+        dt = max(dt, p.dt_min)
+        rejected = 0
+        while True:
+            stages = 1
+            while chebyshev_coefficients(stages, self.damping)[3] < self.safety * self.rho * dt:
+                stages += 1
+            self.last_stages = stages
+            mu, nu, mut, _ = self._coefficients.setdefault(
+                stages, chebyshev_coefficients(stages, self.damping))
+            w_prev2 = y0
+            w_prev = y0 + mut[1] * dt * f0
+            for j in range(2, stages + 1):
+                fj, _ = self._rate(w_prev, cells, gpos, mobile, bonded)
+                w = mu[j] * w_prev + nu[j] * w_prev2 + mut[j] * dt * fj
+                w_prev2, w_prev = w_prev, w
+            y1 = w_prev
+            moved = self._largest_displacement(y1 - y0, cells, p.R)
+            if np.all(np.isfinite(y1)) and moved <= 2.0 * limit:
+                break
+            rejected += 1
+            dt = max(0.5 * dt, p.dt_min)
+            self.rho = self.spectral_radius(y0, f0, cells, gpos, mobile, bonded, iterations=12)
+        trial, g = self._unpack(y1, cells, gpos, mobile)
+        ori = trial.ori / np.linalg.norm(trial.ori, axis=1)[:, None]
+        return trial.pos.copy(), ori, g, dt, dt, rejected
+
+    @staticmethod
+    def _largest_displacement(dy, cells, R):
+        n = cells.n
+        dpos = np.linalg.norm(dy[:3 * n].reshape(n, 3), axis=1)
+        dori = np.linalg.norm(dy[3 * n:6 * n].reshape(n, 3), axis=1) * (0.5 * cells.length + R)
+        dg = np.linalg.norm(dy[6 * n:].reshape(-1, 3), axis=1) if len(dy) > 6 * n else np.zeros(1)
+        return float(max((dpos + dori).max(), dg.max()))

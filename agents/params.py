@@ -72,6 +72,9 @@ class AgentParams:
     gel_freeze_distance : float
         Gel particles farther than this from every cell centre line stay frozen (um); <= 0 never
         freezes (choice: 12).
+    integrator : str
+        "rkc" (default): first-order damped Runge-Kutta-Chebyshev, step set by the displacement rule,
+        stages by the spectral radius; "heun": Heun-Euler with error control by ``tolerance``.
     tolerance : float
         Local error tolerance of the adaptive step per step (um). Choice: 1e-2 (= R/80).
     max_step_fraction : float
@@ -104,6 +107,7 @@ class AgentParams:
     gel_drag: float = 50.0
     gel_box_factor: float = 3.0
     gel_freeze_distance: float = 12.0
+    integrator: str = "rkc"
     tolerance: float = 1.0e-2
     max_step_fraction: float = 0.05
     dt_initial: float = 1.0e-4
@@ -129,6 +133,7 @@ class AgentParams:
                              f"{self.dt_initial}, {self.dt_max}")
         if self.length_noise >= 0.25 * self.birth_length:
             raise ValueError(f"length_noise must be < birth_length / 4, got {self.length_noise}")
+        validate.choice("integrator", self.integrator, ("rkc", "heun"))
         if not isinstance(self.gel, bool):
             raise ValueError(f"gel must be True or False, got {self.gel!r}")
         return self

@@ -17,7 +17,7 @@ from numpy.random import PCG64, Generator
 from agents import io
 from agents.gel import GelLattice, build_gel, near_cells
 from agents.growth import divide, draw_rate, grow, ready_to_divide
-from agents.integrate import Dynamics
+from agents.integrate import ChebyshevStepper, Dynamics
 from agents.observables import measure
 from agents.params import AgentParams
 from agents.state import Cells, Clock, Gel
@@ -77,6 +77,8 @@ class Simulation:
                            bonded=self.lattice.bonded.copy())
             self._release_near_cells()
         self.dynamics = Dynamics(self.params, self.lattice)
+        self.stepper = ChebyshevStepper(self.dynamics)
+        self._structure_changed = True
         self.seconds = 0.0
         self._snap_generation = 0
 
@@ -100,7 +102,9 @@ class Simulation:
             return
         hit = near_cells(self.gel.pos, candidates, self.cells.pos, self.cells.ori,
                          self.cells.length, self.params.gel_freeze_distance)
-        self.gel.active[candidates[hit]] = True
+        if hit.any():
+            self.gel.active[candidates[hit]] = True
+            self._structure_changed = True
 
     def _debond(self, mobile):
         """Break gel-glass bonds whose elastic energy exceeds Gamma times the particle's area."""
@@ -126,15 +130,21 @@ class Simulation:
         p = self.params
         mobile = self._mobile()
         gpos, bonded = self._gel_arrays()
-        k1 = None
-        dt = self.clock.dt
-        while True:
-            ok, pos, ori, gnew, dt_next, k1 = self.dynamics.step(self.cells, gpos, mobile, bonded,
-                                                                  dt, k1)
-            if ok:
-                break
-            self.clock.rejected += 1
-            dt = dt_next
+        if p.integrator == "rkc":
+            pos, ori, gnew, dt, dt_next, rejected = self.stepper.step(
+                self.cells, gpos, mobile, bonded, self.clock.dt, self._structure_changed)
+            self.clock.rejected += rejected
+            self._structure_changed = False
+        else:
+            k1 = None
+            dt = self.clock.dt
+            while True:
+                ok, pos, ori, gnew, dt_next, k1 = self.dynamics.step(self.cells, gpos, mobile,
+                                                                      bonded, dt, k1)
+                if ok:
+                    break
+                self.clock.rejected += 1
+                dt = dt_next
         self.cells.pos, self.cells.ori = pos, ori
         if self.gel is not None:
             self.gel.pos = gnew
@@ -142,6 +152,7 @@ class Simulation:
         which = ready_to_divide(self.cells, p.R)
         if len(which):
             self.cells = divide(self.cells, which, self.rng, p)
+            self._structure_changed = True
         self._debond(mobile)
         self.clock.t += dt
         self.clock.dt = dt_next
@@ -259,7 +270,9 @@ class Simulation:
                 "clock": {"t": self.clock.t, "dt": self.clock.dt, "steps": self.clock.steps,
                           "rejected": self.clock.rejected, "next_output": self.clock.next_output,
                           "series": self.clock.series},
-                "seconds": self.seconds, "snap_generation": self._snap_generation}
+                "seconds": self.seconds, "snap_generation": self._snap_generation,
+                "rkc": {"rho": self.stepper.rho, "since_rho": self.stepper.since_rho,
+                        "structure_changed": self._structure_changed}}
         if self.lattice is not None:
             meta["lattice"] = {k: float(getattr(self.lattice, k)) for k in _LATTICE_SCALARS}
         io.save_checkpoint(os.path.join(self.out, io.CHECKPOINT), self.state_arrays(), meta)
@@ -299,6 +312,10 @@ class Simulation:
             sim.gel = Gel(pos=arrays["gel_pos"], active=arrays["gel_active"],
                           bonded=arrays["gel_bonded"])
         sim.dynamics = Dynamics(sim.params, sim.lattice)
+        sim.stepper = ChebyshevStepper(sim.dynamics)
+        sim.stepper.rho = meta["rkc"]["rho"]
+        sim.stepper.since_rho = meta["rkc"]["since_rho"]
+        sim._structure_changed = meta["rkc"]["structure_changed"]
         sim.seconds = meta["seconds"]
         sim._snap_generation = meta["snap_generation"]
         return sim

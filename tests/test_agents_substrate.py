@@ -33,3 +33,27 @@ def test_single_cell_reaches_adhesive_equilibrium_height(sigma0):
     expected = p.R - 4.0 * sigma0 / (15.0 * p.E0)
     assert cells.pos[0, 2] == pytest.approx(expected, abs=2e-4)
     assert abs(cells.ori[0, 2]) < 1e-3
+
+
+def test_chebyshev_stepper_reaches_the_same_equilibrium_and_is_stable():
+    from agents.integrate import ChebyshevStepper
+
+    p = AgentParams(gel=False)
+    n = np.array([1.0, 0.0, 0.03])
+    n /= np.linalg.norm(n)
+    cells = Cells(pos=np.array([[0.0, 0.0, p.R - 0.1]]), ori=n[None].copy(), length=np.array([2.0]),
+                  birth_length=np.array([1.0]), rate=np.array([0.0]),
+                  generation=np.zeros(1, dtype=np.int64))
+    stepper = ChebyshevStepper(Dynamics(p))
+    empty, mobile, bonded = np.zeros((0, 3)), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=bool)
+    dt, t, stages = 1e-5, 0.0, []
+    while t < 5.0:
+        pos, ori, _, taken, dt, _ = stepper.step(cells, empty, mobile, bonded, dt)
+        cells.pos, cells.ori = pos, ori
+        t += taken
+        stages.append(stepper.last_stages)
+    expected = p.R - 4.0 * p.sigma0 / (15.0 * p.E0)
+    assert cells.pos[0, 2] == pytest.approx(expected, abs=2e-4)
+    assert abs(cells.ori[0, 2]) < 1e-3
+    # the stiff glass contact needs several stages once the step has grown (this is the point)
+    assert max(stages) > 2 and dt > 1e-3
