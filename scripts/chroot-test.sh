@@ -135,12 +135,42 @@ stop_child() {  # TERM the command's whole process group, KILL it after 10 s, re
   child=""
 }
 
+chroot_pids() {  # processes whose root directory is the chroot $1
+  local p r
+  for p in /proc/[0-9]*; do
+    r=$(readlink "$p/root" 2>/dev/null) || continue
+    if [ "$r" = "$1" ]; then echo "${p#/proc/}"; fi
+  done
+}
+
+stop_chroot_procs() {  # anything still running inside chroot $1 (left behind by tests or apt)
+  local pids n=0
+  pids=$(chroot_pids "$1")
+  [ -n "$pids" ] || return 0
+  log "stopping processes still running in the chroot:" \
+    "$(for p in $pids; do printf '%s(%s) ' "$p" "$(cat "/proc/$p/comm" 2>/dev/null)"; done)"
+  # shellcheck disable=SC2086
+  kill -TERM $pids 2>/dev/null || true
+  while [ -n "$(chroot_pids "$1")" ] && [ "$n" -lt 20 ]; do sleep 0.5; n=$((n + 1)); done
+  pids=$(chroot_pids "$1")
+  # shellcheck disable=SC2086
+  if [ -n "$pids" ]; then kill -KILL $pids 2>/dev/null || true; sleep 0.5; fi
+}
+
+stop_all() {  # the running command, then whatever it left in the chroots, then the mounts
+  stop_child
+  if [ "$locked" -eq 1 ]; then
+    stop_chroot_procs "$root"
+    stop_chroot_procs "$partial"
+  fi
+  unmount_ours
+}
+
 on_exit() {
   local rc=$?
   trap '' INT TERM HUP
   if [ -n "$lockpid" ]; then kill "$lockpid" 2>/dev/null || true; fi
-  stop_child
-  unmount_ours
+  stop_all
   local left=""
   # Only with the lock held: before that, mounts there belong to another run.
   if [ "$locked" -eq 1 ]; then left=$(mounts_under "$root"; mounts_under "$partial"); fi
@@ -258,7 +288,7 @@ if [ ! -d "$root" ]; then
   log "debootstrap done in $((SECONDS - t0)) s"
   mount_all "$partial"
   install_packages "$partial"
-  unmount_ours
+  stop_all
   [ -z "$(mounts_under "$partial")" ] || die "mounts remain under $partial"
   mv -T "$partial" "$root"
   log "chroot built in $((SECONDS - t0)) s: $root"
@@ -266,7 +296,7 @@ elif ! cmp -s <(printf '%s\n' "$wanted") "$root/$stamp_name"; then
   log "the package list changed since the chroot was built; installing"
   mount_all "$root"
   install_packages "$root"
-  unmount_ours
+  stop_all
   log "packages updated in $((SECONDS - t0)) s"
 else
   log "reusing the cached chroot $root"
