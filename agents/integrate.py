@@ -201,8 +201,9 @@ class ChebyshevStepper:
     rejected and retried with half the step and a fresh rho, so a run cannot blow up.
     """
 
-    def __init__(self, dynamics, damping=0.05, rho_every=20, safety=1.2):
+    def __init__(self, dynamics, damping=0.05, rho_every=20, safety=1.2, error_control=True):
         self.dyn = dynamics
+        self.error_control = error_control
         self.damping = damping
         self.rho_every = rho_every
         self.safety = safety
@@ -265,7 +266,7 @@ class ChebyshevStepper:
             self.since_rho = 0
         self.since_rho += 1
         speed = largest_motion(cells.length, p.R, *k0)
-        dt = min(p.dt_max, 2.0 * dt_hint)
+        dt = min(p.dt_max, dt_hint)
         if speed > 0:
             dt = min(dt, limit / speed)
         dt = max(dt, p.dt_min)
@@ -285,14 +286,48 @@ class ChebyshevStepper:
                 w_prev2, w_prev = w_prev, w
             y1 = w_prev
             moved = self._largest_displacement(y1 - y0, cells, p.R)
-            if np.all(np.isfinite(y1)) and moved <= 2.0 * limit:
+            if self._breaks_glass_contact(y0, y1, cells, p.R) and dt > p.dt_min:
+                rejected += 1
+                dt = max(0.5 * dt, p.dt_min)
+                continue
+            err = np.inf
+            if np.all(np.isfinite(y1)) and moved <= 2.0 * limit and not self.error_control:
+                err = 0.0
                 break
+            if np.all(np.isfinite(y1)) and moved <= 2.0 * limit:
+                # error estimate of the first-order step, as for Heun-Euler: dt |f(y1) - f(y0)| / 2
+                _, k1 = self._rate(y1, cells, gpos, mobile, bonded)
+                err = 0.5 * dt * largest_motion(cells.length, p.R, k1[0] - k0[0], k1[1] - k0[1],
+                                                k1[2] - k0[2])
+                if err <= p.tolerance or dt <= p.dt_min:
+                    break
             rejected += 1
-            dt = max(0.5 * dt, p.dt_min)
+            shrink = 0.5 if not np.isfinite(err) else max(0.2, min(0.5, 0.9 * math.sqrt(p.tolerance / err)))
+            dt = max(shrink * dt, p.dt_min)
             self.rho = self.spectral_radius(y0, f0, cells, gpos, mobile, bonded, iterations=12)
+        grow = 2.0 if err == 0.0 else min(2.0, max(0.3, 0.9 * math.sqrt(p.tolerance / err)))
+        dt_next = min(p.dt_max, grow * dt)
         trial, g = self._unpack(y1, cells, gpos, mobile)
         ori = trial.ori / np.linalg.norm(trial.ori, axis=1)[:, None]
-        return trial.pos.copy(), ori, g, dt, dt, rejected
+        return trial.pos.copy(), ori, g, dt, dt_next, rejected
+
+    @staticmethod
+    def _breaks_glass_contact(y0, y1, cells, R):
+        """True if a cell whose glass overlap exceeded the regularisation overlap loses all contact
+        in one step. The adhesion has no range, so such an overshoot (which a stabilised method with
+        a large step can produce) would detach the cell for good; contacts must thin out first."""
+        from agents.substrate import ADHESION_REGULARISATION
+
+        n = cells.n
+        half = 0.5 * cells.length
+
+        def overlap(y):
+            z = y[2:3 * n:3]
+            nz = y[3 * n + 2:6 * n:3]
+            return R - (z - half * np.abs(nz))
+
+        before, after = overlap(y0), overlap(y1)
+        return bool(np.any((before > ADHESION_REGULARISATION) & (after <= 0.0)))
 
     @staticmethod
     def _largest_displacement(dy, cells, R):

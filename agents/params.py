@@ -76,7 +76,8 @@ class AgentParams:
         "rkc" (default): first-order damped Runge-Kutta-Chebyshev, step set by the displacement rule,
         stages by the spectral radius; "heun": Heun-Euler with error control by ``tolerance``.
     tolerance : float
-        Local error tolerance of the adaptive step per step (um). Choice: 1e-2 (= R/80).
+        Local error tolerance of the adaptive step per step (um). Choice: 0.05 (= R/16); see
+        benchmarks/agents_tolerance.py for runtime against accuracy.
     max_step_fraction : float
         Maximum displacement per step as a fraction of R. Choice: 0.05.
     dt_initial, dt_max, dt_min : float
@@ -108,7 +109,7 @@ class AgentParams:
     gel_box_factor: float = 3.0
     gel_freeze_distance: float = 12.0
     integrator: str = "rkc"
-    tolerance: float = 1.0e-2
+    tolerance: float = 5.0e-2
     max_step_fraction: float = 0.05
     dt_initial: float = 1.0e-4
     dt_max: float = 5.0e-3

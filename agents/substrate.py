@@ -3,11 +3,15 @@
 Cell-glass law (docs/agents.md, section "Substrate"). Along the centre line of a cell the overlap with
 the glass is ``delta(s) = R - z(s)``, linear in ``s``. Each line element ``ds`` carries the energy
 
-    e(delta) ds = [F_H(delta) - 2 sigma0 sqrt(R delta)] ds,
+    e(delta) ds = [F_H(delta) - 2 sigma0 sqrt(R) w(delta)] ds,
 
 where ``F_H`` is the two-layer Hertz law of eq. (1) with ``R_eq = R`` (so that a vertical cell meets the
 glass exactly like a sphere obeys eq. (1)), and ``2 sqrt(R delta)`` is the contact width of a cylinder
-with the seed's relation ``a = sqrt(delta R)`` (adhesion = sigma0 times the contact area). Because
+with the seed's relation ``a = sqrt(delta R)`` (adhesion = sigma0 times the contact area), so
+``w(delta) = sqrt(delta)``, except below ``delta_r = ADHESION_REGULARISATION`` where w is the quadratic
+with the same value and slope at delta_r, (3/2) delta / sqrt(delta_r) - delta^2 / (2 delta_r^1.5):
+the square root's infinite stiffness at first contact would otherwise set the time step. delta_r is
+below the adhesive equilibrium overlap 4 sigma0 / (15 E0) = 6.8e-3 um, which is unchanged. Because
 ``delta`` is linear in ``s``, the energy of the cell is ``U = l (E(d+) - E(d-)) / (d+ - d-)`` with ``E`` the
 antiderivative of ``e`` and ``d+-`` the overlaps of the two ends; the force is the exact gradient of U,
 returned as two vertical forces at the ends of the centre line.
@@ -19,9 +23,33 @@ import numba as nb
 
 from agents.contacts import hertz_two_layer_energy, hertz_two_layer_force
 
+# Overlap (um) below which the adhesive contact width is regularised (see the module docstring).
+ADHESION_REGULARISATION = 3.0e-3
+
 # Relative half-width below which divided differences switch to their Taylor series (avoids the
 # cancellation for cells lying flat, whose two ends have nearly equal overlaps).
 _SERIES_BELOW = 1.0e-4
+
+
+@nb.njit(cache=True)
+def adhesion_width(delta):
+    """Regularised square root w(delta) and its first three derivatives (module docstring)."""
+    dr = ADHESION_REGULARISATION
+    if delta >= dr:
+        root = math.sqrt(delta)
+        return root, 0.5 / root, -0.25 / (delta * root), 0.375 / (delta * delta * root)
+    rr = math.sqrt(dr)
+    return (1.5 * delta / rr - 0.5 * delta * delta / (dr * rr), 1.5 / rr - delta / (dr * rr),
+            -1.0 / (dr * rr), 0.0)
+
+
+@nb.njit(cache=True)
+def _adhesion_width_antiderivative(delta):
+    dr = ADHESION_REGULARISATION
+    rr = math.sqrt(dr)
+    if delta <= dr:
+        return 0.75 * delta * delta / rr - delta ** 3 / (6.0 * dr * rr)
+    return 0.75 * dr * rr - dr * rr / 6.0 + (2.0 / 3.0) * (delta ** 1.5 - dr * rr)
 
 
 @nb.njit(cache=True)
@@ -29,7 +57,7 @@ def _line_energy_antiderivative(delta, R, E0, Ec, d_core, sigma0):
     if delta <= 0.0:
         return 0.0
     return (hertz_two_layer_energy(delta, R, E0, Ec, d_core)
-            - (4.0 / 3.0) * sigma0 * math.sqrt(R) * delta ** 1.5)
+            - 2.0 * sigma0 * math.sqrt(R) * _adhesion_width_antiderivative(delta))
 
 
 @nb.njit(cache=True)
@@ -37,12 +65,13 @@ def line_energy_density(delta, R, E0, Ec, d_core, sigma0):
     """Energy per unit centre-line length ``e(delta)`` of the cell-glass contact (pN)."""
     if delta <= 0.0:
         return 0.0
-    return hertz_two_layer_force(delta, R, E0, Ec, d_core) - 2.0 * sigma0 * math.sqrt(R * delta)
+    return (hertz_two_layer_force(delta, R, E0, Ec, d_core)
+            - 2.0 * sigma0 * math.sqrt(R) * adhesion_width(delta)[0])
 
 
 @nb.njit(cache=True)
 def _line_energy_derivatives(delta, R, E0, Ec, d_core, sigma0):
-    """First three derivatives of ``e`` (used only by the Taylor branch, delta > 0 off the kink)."""
+    """First three derivatives of ``e`` (used only by the Taylor branch, delta > 0 off the kinks)."""
     root = math.sqrt(R)
     if delta < d_core:
         k = E0 * root
@@ -50,9 +79,11 @@ def _line_energy_derivatives(delta, R, E0, Ec, d_core, sigma0):
     else:
         k = Ec * root
         x = delta - d_core
-    e1 = 3.75 * k * math.sqrt(x) - sigma0 * root / math.sqrt(delta)
-    e2 = 1.875 * k / math.sqrt(x) + 0.5 * sigma0 * root * delta ** -1.5
-    e3 = -0.9375 * k * x ** -1.5 - 0.75 * sigma0 * root * delta ** -2.5
+    w, w1, w2, w3 = adhesion_width(delta)
+    a = 2.0 * sigma0 * root
+    e1 = 3.75 * k * math.sqrt(x) - a * w1
+    e2 = 1.875 * k / math.sqrt(x) - a * w2
+    e3 = -0.9375 * k * x ** -1.5 - a * w3
     return e1, e2, e3
 
 
@@ -76,7 +107,7 @@ def cell_glass_end_forces(d_plus, d_minus, length, R, E0, Ec, d_core, sigma0):
         return 0.0, 0.0, 0.0
     c = 0.5 * (d_plus + d_minus)
     h = 0.5 * (d_plus - d_minus)
-    away = min(c, abs(c - d_core))
+    away = min(c, abs(c - d_core), abs(c - ADHESION_REGULARISATION))
     if d_plus > 0.0 and d_minus > 0.0 and abs(h) < _SERIES_BELOW * away:
         e0 = line_energy_density(c, R, E0, Ec, d_core, sigma0)
         e1, e2, e3 = _line_energy_derivatives(c, R, E0, Ec, d_core, sigma0)

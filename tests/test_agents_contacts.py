@@ -156,7 +156,7 @@ def test_cell_gel_adhesion_changes_sign_of_force_at_small_overlap():
 GLASS_CASES = [  # centre height, orientation, length: flat, tilted, one end in contact, vertical, core
     (0.79, unit([1, 0, 0]), 2.0), (0.795, unit([1, 0.3, 1e-5]), 2.0), (0.75, unit([1, 0, 0.05]), 2.5),
     (0.9, unit([1, 0.2, 0.3]), 2.0), (1.4, unit([0.1, 0, 1]), 1.5), (0.4, unit([1, 0, 0.02]), 1.2),
-    (0.55, unit([0.3, 1, 0.2]), 1.8)]
+    (0.55, unit([0.3, 1, 0.2]), 1.8), (0.799, unit([1, 0, 0]), 2.0), (0.7985, unit([1, 0, 0.001]), 2.0)]
 
 
 @pytest.mark.parametrize("z, n, length", GLASS_CASES)
@@ -274,3 +274,13 @@ def test_gel_spring_forces_match_energy_gradient():
             em = spring_forces(xm, start, nbr, k, rst, np.zeros_like(x))
             assert f[p, c] == pytest.approx(-(ep - em) / (2 * h), rel=1e-5, abs=1e-7)
     np.testing.assert_allclose(f.sum(axis=0), 0.0, atol=1e-10)
+
+
+def test_regularised_adhesion_width_is_c1_and_below_equilibrium():
+    from agents.substrate import ADHESION_REGULARISATION as dr, adhesion_width
+
+    below, above = adhesion_width(dr * (1 - 1e-9)), adhesion_width(dr * (1 + 1e-9))
+    assert below[0] == pytest.approx(above[0], rel=1e-6)
+    assert below[1] == pytest.approx(above[1], rel=1e-6)
+    assert adhesion_width(0.0)[0] == 0.0
+    assert dr < 4 * P.sigma0 / (15 * P.E0)
