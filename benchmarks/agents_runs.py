@@ -1,0 +1,42 @@
+"""Full agent runs with gel: wall time to 2**G cells (10 and 13 generations; 15 as a stretch).
+
+    /usr/bin/python3 benchmarks/agents_runs.py --generations 10 [--seed 1] [--out DIR] [--json f]
+
+Each run is the CLI's ``Simulation`` with default parameters; the JSON line printed is the run's
+summary (cells, gel particles, steps, seconds, r_b, theta, max overlap ...). Runs checkpoint to
+``--out`` so a long one can be continued with ``biofilm agents --resume --out DIR``.
+"""
+
+import argparse
+import json
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+
+from agents.params import AgentParams  # noqa: E402
+from agents.simulation import Simulation  # noqa: E402
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--generations", type=int, default=10)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--out", default=None)
+    ap.add_argument("--json", default=None)
+    ap.add_argument("--no-gel", action="store_true")
+    args = ap.parse_args(argv)
+    out = args.out or os.path.join("out", f"agents_g{args.generations}")
+    sim = Simulation(AgentParams(gel=not args.no_gel), generations=args.generations, seed=args.seed,
+                     out=out, progress=True)
+    summary = sim.run()
+    summary["force_evaluations"] = sim.dynamics.evaluations
+    print(json.dumps(summary), flush=True)
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(summary, fh, indent=1)
+    return summary
+
+
+if __name__ == "__main__":
+    main()
