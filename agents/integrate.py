@@ -201,8 +201,10 @@ class ChebyshevStepper:
     rejected and retried with half the step and a fresh rho, so a run cannot blow up.
     """
 
-    def __init__(self, dynamics, damping=0.05, rho_every=20, safety=1.2, error_control=True):
+    def __init__(self, dynamics, damping=0.05, rho_every=20, safety=1.2, error_control=True,
+                 displacement_rule="actual"):
         self.dyn = dynamics
+        self.displacement_rule = displacement_rule
         self.error_control = error_control
         self.damping = damping
         self.rho_every = rho_every
@@ -265,11 +267,11 @@ class ChebyshevStepper:
             self.rho = self.spectral_radius(y0, f0, cells, gpos, mobile, bonded)
             self.since_rho = 0
         self.since_rho += 1
-        speed = largest_motion(cells.length, p.R, *k0)
-        dt = min(p.dt_max, dt_hint)
-        if speed > 0:
-            dt = min(dt, limit / speed)
-        dt = max(dt, p.dt_min)
+        dt = max(min(p.dt_max, dt_hint), p.dt_min)
+        if self.displacement_rule == "start":
+            speed = largest_motion(cells.length, p.R, *k0)
+            if speed > 0:
+                dt = max(min(dt, limit / speed), p.dt_min)
         rejected = 0
         while True:
             stages = 1
@@ -286,6 +288,10 @@ class ChebyshevStepper:
                 w_prev2, w_prev = w_prev, w
             y1 = w_prev
             moved = self._largest_displacement(y1 - y0, cells, p.R)
+            if self.displacement_rule == "actual" and moved > limit and dt > p.dt_min:
+                rejected += 1
+                dt = max(0.9 * dt * limit / moved, p.dt_min)
+                continue
             if self._breaks_glass_contact(y0, y1, cells, p.R) and dt > p.dt_min:
                 rejected += 1
                 dt = max(0.5 * dt, p.dt_min)
@@ -306,7 +312,9 @@ class ChebyshevStepper:
             dt = max(shrink * dt, p.dt_min)
             self.rho = self.spectral_radius(y0, f0, cells, gpos, mobile, bonded, iterations=12)
         grow = 2.0 if err == 0.0 else min(2.0, max(0.3, 0.9 * math.sqrt(p.tolerance / err)))
-        dt_next = min(p.dt_max, grow * dt)
+        if self.displacement_rule == "actual" and moved > 0.0:
+            grow = min(grow, 0.9 * limit / moved)
+        dt_next = max(min(p.dt_max, grow * dt), p.dt_min)
         trial, g = self._unpack(y1, cells, gpos, mobile)
         ori = trial.ori / np.linalg.norm(trial.ori, axis=1)[:, None]
         return trial.pos.copy(), ori, g, dt, dt_next, rejected
