@@ -246,7 +246,7 @@ def _assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, 
 # measures the crossover), and on a loaded machine a parallel region costs milliseconds.
 assemble_serial = nb.njit(cache=True)(_assemble)
 assemble_parallel = nb.njit(cache=True, parallel=True)(_assemble)
-PARALLEL_ABOVE = 3000
+PARALLEL_ABOVE = 20000
 
 
 def assemble(*args, parallel=None):
