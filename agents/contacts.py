@@ -12,6 +12,10 @@ import numba as nb
 
 from agents.geometry import point_segment, segment_segment
 
+# sin^2 of the angle between two cell axes below which the contact point is blended towards the
+# middle of the overlap (about 4 degrees; see cell_cell_contact).
+NEARLY_PARALLEL = 5.0e-3
+
 
 @nb.njit(cache=True)
 def hertz_two_layer_force(delta, R_eq, E0, Ec, d_core):
@@ -104,6 +108,30 @@ def cell_cell_contact(ci, ni, li, cj, nj, lj, R, E0, Ec, d_core):
     if delta <= 0.0 or dist == 0.0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, delta
     mag = hertz_two_layer_force(delta, R, E0, Ec, d_core)
+    sin2 = 1.0 - (ni[0] * nj[0] + ni[1] * nj[1] + ni[2] * nj[2]) ** 2
+    if sin2 < NEARLY_PARALLEL:
+        # Nearly parallel rods touch along a line, but the closest pair jumps from one end of the
+        # overlap to the other as the angle changes sign: a moment arm that swings by l over a
+        # fraction of a degree, i.e. a rotational stiffness that sets the time step. Below
+        # NEARLY_PARALLEL the contact points are blended linearly towards the middle of the overlap
+        # (reached at half the threshold); the overlap still comes from the true shortest
+        # distance, the direction from the blended points, so the pair forces stay equal and
+        # opposite and collinear (no net torque).
+        # the middle of the overlap projected on each rod's own axis, so the construction is the
+        # same seen from either cell
+        sm = segment_segment(ci[0], ci[1], ci[2], ni[0], ni[1], ni[2], 0.5 * li,
+                             cj[0], cj[1], cj[2], nj[0], nj[1], nj[2], 0.5 * lj, True)[0]
+        tm = segment_segment(cj[0], cj[1], cj[2], nj[0], nj[1], nj[2], 0.5 * lj,
+                             ci[0], ci[1], ci[2], ni[0], ni[1], ni[2], 0.5 * li, True)[0]
+        w = min(max((sin2 - 0.5 * NEARLY_PARALLEL) / (0.5 * NEARLY_PARALLEL), 0.0), 1.0)
+        s = sm + w * (s - sm)
+        t = tm + w * (t - tm)
+        bx = ci[0] + s * ni[0] - cj[0] - t * nj[0]
+        by = ci[1] + s * ni[1] - cj[1] - t * nj[1]
+        bz = ci[2] + s * ni[2] - cj[2] - t * nj[2]
+        blen = math.sqrt(bx * bx + by * by + bz * bz)
+        if blen > 0.0:
+            dx, dy, dz, dist = bx, by, bz, blen
     fx = mag * dx / dist
     fy = mag * dy / dist
     fz = mag * dz / dist

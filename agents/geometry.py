@@ -23,13 +23,17 @@ def _clamp(x, lo, hi):
 
 
 @nb.njit(cache=True)
-def segment_segment(c1x, c1y, c1z, n1x, n1y, n1z, h1, c2x, c2y, c2z, n2x, n2y, n2z, h2):
+def segment_segment(c1x, c1y, c1z, n1x, n1y, n1z, h1, c2x, c2y, c2z, n2x, n2y, n2z, h2,
+                    as_parallel=False):
     """Closest points of two segments ``c1 + s n1`` (|s| <= h1) and ``c2 + t n2`` (|t| <= h2).
 
     Parameters
     ----------
     c1x, ..., h2 : float
         Centres, unit directions and half-lengths of the two segments.
+    as_parallel : bool
+        Treat the segments as parallel (middle of the overlap of the projections onto axis 1);
+        used by :func:`agents.contacts.cell_cell_contact` for nearly parallel cells.
 
     Returns
     -------
@@ -44,7 +48,7 @@ def segment_segment(c1x, c1y, c1z, n1x, n1y, n1z, h1, c2x, c2y, c2z, n2x, n2y, n
     c = n1x * rx + n1y * ry + n1z * rz
     f = n2x * rx + n2y * ry + n2z * rz
     denom = 1.0 - b * b
-    if denom > PARALLEL_EPS:
+    if denom > PARALLEL_EPS and not as_parallel:
         s = _clamp((b * f - c) / denom, -h1, h1)
     else:
         # Projections of segment 2's ends onto axis 1 are b*(+-h2) - c.

@@ -4,7 +4,7 @@ Newton's third law and torque balance of pairs, and cell lists against all pairs
 import numpy as np
 import pytest
 
-from agents.contacts import (cell_cell_contact, cell_gel_adhesion_energy, cell_gel_adhesion_force,
+from agents.contacts import (NEARLY_PARALLEL, cell_cell_contact, cell_gel_adhesion_energy, cell_gel_adhesion_force,
                              cell_gel_contact, hertz_two_layer_energy, hertz_two_layer_force)
 from agents.forces import assemble, pack
 from agents.gel import spring_forces, springs_to_csr
@@ -70,7 +70,8 @@ def _pairs(rng, count):
         nj = unit(rng.normal(size=3))
         li, lj = rng.uniform(0.8, 2.5, 2)
         r = cell_cell_contact(ci, ni, li, cj, nj, lj, R, E0, EC, DC)
-        if 0.02 < r[7] < 0.5:  # both branches are sampled
+        # both branches are sampled; nearly parallel pairs (blended contact point) are tested apart
+        if 0.02 < r[7] < 0.5 and 1 - ni.dot(nj) ** 2 > NEARLY_PARALLEL:
             out.append((ci, ni, li, cj, nj, lj))
     return out
 
@@ -284,3 +285,20 @@ def test_regularised_adhesion_width_is_c1_and_below_equilibrium():
     assert below[1] == pytest.approx(above[1], rel=1e-6)
     assert adhesion_width(0.0)[0] == 0.0
     assert dr < 4 * P.sigma0 / (15 * P.E0)
+
+
+def test_nearly_parallel_cells_have_smooth_moment_and_balanced_pair_forces():
+    # two side-by-side cells: as the angle between them crosses zero the exact closest pair jumps
+    # from one end to the other; the blended contact point keeps the moment arm continuous
+    ci, cj = np.zeros(3), np.array([0.0, 1.4, 0.0])
+    arms = []
+    for angle in np.linspace(-0.02, 0.02, 81):
+        nj = np.array([np.cos(angle), np.sin(angle), 0.0])
+        a = np.array(cell_cell_contact(ci, np.array([1.0, 0, 0]), 2.0, cj, nj, 2.0, R, E0, EC, DC))
+        b = np.array(cell_cell_contact(cj, nj, 2.0, ci, np.array([1.0, 0, 0]), 2.0, R, E0, EC, DC))
+        np.testing.assert_allclose(a[:3], -b[:3], atol=1e-9)
+        total = a[3:6] + b[3:6] + np.cross(cj, b[:3])
+        np.testing.assert_allclose(total, 0.0, atol=1e-9 * np.abs(a[:3]).max())
+        arms.append(a[5] / a[1] if a[1] else 0.0)
+    assert np.abs(np.diff(arms)).max() < 0.05  # no jump of the arm (would be ~2 um)
+    assert abs(arms[40]) < 1e-12  # exactly parallel: middle of the overlap
