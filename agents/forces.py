@@ -17,7 +17,12 @@ from agents.neighbours import bin_coords, build_cell_list
 from agents.substrate import cell_glass_contact, gel_glass_bond, gel_glass_repulsion
 
 # Layout of the packed parameter vector passed to the kernels.
-K_R, K_DCORE, K_E0, K_EC, K_RGEL, K_GAMMA, K_SIGMA0, K_KBOND, K_KWALL, K_SIZE = range(10)
+K_R, K_DCORE, K_E0, K_EC, K_RGEL, K_GAMMA, K_SIGMA0, K_KBOND, K_KWALL, K_ZWALL, K_SIZE = range(11)
+
+
+def bond_stiffness(params):
+    """Stiffness of a gel-glass bond: k_b u_c^2 / 2 = Gamma a^2 (it breaks at the opening u_c)."""
+    return 2.0 * params.Gamma * params.gel_spacing ** 2 / params.gel_bond_opening ** 2
 
 
 def pack(params, k_spring):
@@ -30,8 +35,9 @@ def pack(params, k_spring):
     kp[K_RGEL] = params.R_gel
     kp[K_GAMMA] = params.gamma_cell_gel
     kp[K_SIGMA0] = params.sigma0
-    kp[K_KBOND] = params.gel_bond_stiffness_ratio * k_spring
+    kp[K_KBOND] = bond_stiffness(params)
     kp[K_KWALL] = k_spring
+    kp[K_ZWALL] = params.gel_bottom_height
     return kp
 
 
@@ -229,7 +235,7 @@ def _assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, 
             fy += by
             fz += bz
             ew += eb
-        up, eu = gel_glass_repulsion(xg[2], R_gel, k_wall)
+        up, eu = gel_glass_repulsion(xg[2], kp[K_ZWALL], k_wall)
         fg[g, 0] = fx
         fg[g, 1] = fy
         fg[g, 2] = fz + up

@@ -182,7 +182,7 @@ def build_gel(params, n_cells_final, cells_pos, cells_ori, cells_len):
     ii = np.transpose(ii, (2, 1, 0)).ravel()
     jj = np.transpose(jj, (2, 1, 0)).ravel()
     kk = np.transpose(kk, (2, 1, 0)).ravel()
-    ref = np.stack([(ii - n_half) * a, (jj - n_half) * a, params.R_gel + kk * a], axis=1)
+    ref = np.stack([(ii - n_half) * a, (jj - n_half) * a, params.gel_bottom_height + kk * a], axis=1)
     pairs, weight = lattice_springs((nx, ny, nz))
     fixed = (ii == 0) | (ii == nx - 1) | (jj == 0) | (jj == ny - 1) | (kk == nz - 1)
     bottom = kk == 0

@@ -62,8 +62,12 @@ class AgentParams:
         Gel-glass adhesion energy per area (pN/um). Seed: 0.02 N/m = 2e4 pN/um.
     r_i : float
         Radius of the initial gel-glass defect (um). Seed: 5.
-    gel_bond_stiffness_ratio : float
-        Stiffness of a gel-glass bond relative to a gel spring (choice: 1.0).
+    gel_bond_opening : float
+        Opening (um) at which a gel-glass bond breaks; its stiffness follows from
+        ``k_b u_c^2 / 2 = Gamma a^2`` (choice: 1.0, a quarter of the lattice spacing).
+    gel_bottom_height : float
+        Height of the centres of the bottom gel layer above the glass (um) (choice: R, so that a
+        cell lying on the glass cannot slip under the bonded bottom layer).
     gel_drag : float
         Drag of one gel particle (pN h/um) (choice: 50, a bond relaxes in ~1e-3 h and the
         gel around the colony in ~0.1 h, fast against the growth time 1/g = 1.7 h).
@@ -104,7 +108,8 @@ class AgentParams:
     gamma_cell_gel: float = 100.0
     Gamma: float = 0.02 * N_PER_M
     r_i: float = 5.0
-    gel_bond_stiffness_ratio: float = 1.0
+    gel_bond_opening: float = 1.0
+    gel_bottom_height: float = 0.8
     gel_drag: float = 50.0
     gel_box_factor: float = 3.0
     gel_freeze_distance: float = 12.0
@@ -119,7 +124,7 @@ class AgentParams:
         """Raise ValueError with a one-line message if any parameter is out of range; return self."""
         for name in ("R", "E0", "Ec", "birth_length", "growth_rate", "eta_ambient", "R_gel", "gel_spacing",
                      "gel_E", "gel_drag", "tolerance", "dt_initial", "dt_max", "dt_min",
-                     "gel_bond_stiffness_ratio", "orientation_kappa"):
+                     "gel_bond_opening", "gel_bottom_height", "orientation_kappa"):
             validate.positive(name, getattr(self, name))
         for name in ("growth_noise", "length_noise", "sigma0", "eta", "normal_drag_ratio",
                      "gamma_cell_gel", "Gamma", "r_i"):

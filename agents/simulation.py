@@ -111,7 +111,9 @@ class Simulation:
         if self.gel is None or len(mobile) == 0:
             return
         p = self.params
-        k_bond = p.gel_bond_stiffness_ratio * self.lattice.k
+        from agents.forces import bond_stiffness
+
+        k_bond = bond_stiffness(p)
         u = self.gel.pos[mobile] - self.lattice.anchor[mobile]
         energy = 0.5 * k_bond * np.einsum("ij,ij->i", u, u)
         broken = self.gel.bonded[mobile] & (energy > p.Gamma * self.lattice.spacing ** 2)

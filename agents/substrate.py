@@ -169,9 +169,10 @@ def gel_glass_bond(x, y, z, ax, ay, az, k_bond):
 
 
 @nb.njit(cache=True)
-def gel_glass_repulsion(z, R_gel, k_wall):
-    """Linear repulsion keeping a gel particle above the glass (z >= R_gel): upward force, energy."""
-    overlap = R_gel - z
+def gel_glass_repulsion(z, z_wall, k_wall):
+    """Linear repulsion keeping a gel particle centre above ``z_wall`` (the bottom layer's height):
+    upward force and energy."""
+    overlap = z_wall - z
     if overlap <= 0.0:
         return 0.0, 0.0
     return k_wall * overlap, 0.5 * k_wall * overlap * overlap
