@@ -120,7 +120,8 @@ def run(args):
     map_csv = os.path.join(args.out_dir, "regime_map.csv")
     map_png = os.path.join(args.out_dir, "regime_map.png")
     rmap.to_csv(map_csv, comments=[f"# seed range, V_f = 1e4 cells = {V_f:.4g} r_i^3"])
-    rmap.plot(map_png, points=[("wild type, agarose 0.1-3 %", M_path, H_path)],
+    marks = [(f"{c:g} %", wt.from_agarose(c).M, wt.from_agarose(c).H) for c in (0.1, 0.5, 1, 3)]
+    rmap.plot(map_png, points=[("wild type, agarose 0.1-3 %", M_path, H_path)], annotations=marks,
               title=f"regime at a mature biofilm (1e4 cells, V = {V_f:.0f} r_i³); "
                     "mutant: H = 0")
 

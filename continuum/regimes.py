@@ -236,7 +236,7 @@ class RegimeMap:
                 "units of r_i; V_star = nan when onset lies beyond V_f"] + list(comments)
         write_csv_atomic(path, head, names, rows)
 
-    def plot(self, path, *, points=None, title=None):
+    def plot(self, path, *, points=None, annotations=None, title=None):
         """Regime colours, theta contours, the H = M diagonal; log axes (atomic write).
 
         Parameters
@@ -245,6 +245,8 @@ class RegimeMap:
             Image file (format from the suffix).
         points : list of (label, M array, H array), optional
             Curves or points to overlay (e.g. the seed's parameter ranges).
+        annotations : list of (text, M, H), optional
+            Small labels next to points (e.g. agarose concentrations).
         """
         import matplotlib
 
@@ -271,6 +273,9 @@ class RegimeMap:
         for label, Mp, Hp in points or ():
             (line,) = ax.plot(Mp, Hp, "o-", ms=3, lw=1.2, label=label)
             handles.append(line)
+        for text, Ma, Ha in annotations or ():
+            ax.annotate(text, (Ma, Ha), xytext=(0, 6), textcoords="offset points", fontsize=7,
+                        ha="center")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("M = 3 μ r_i / (2 π Γ)  (dimensionless modulus)")
