@@ -302,3 +302,22 @@ def test_nearly_parallel_cells_have_smooth_moment_and_balanced_pair_forces():
         arms.append(a[5] / a[1] if a[1] else 0.0)
     assert np.abs(np.diff(arms)).max() < 0.05  # no jump of the arm (would be ~2 um)
     assert abs(arms[40]) < 1e-12  # exactly parallel: middle of the overlap
+
+
+def test_threaded_kernel_gives_bit_identical_forces():
+    from agents.forces import assemble_parallel, assemble_serial
+
+    rng = np.random.default_rng(12)
+    kp = pack(P, 1000.0)
+    cpos, cori, clen, gpos, pairs, rest, stiff, bonded, anchor = _random_gel_scene(rng, 300, 200)
+    start, nbr, k, rst = springs_to_csr(len(gpos), pairs, stiff, rest)
+    mobile = np.arange(len(gpos), dtype=np.int64)
+    outs = []
+    for kernel in (assemble_serial, assemble_parallel):
+        fc, mc = np.zeros_like(cpos), np.zeros_like(cpos)
+        fg, area, en = np.zeros_like(gpos), np.zeros(len(cpos)), np.zeros(5)
+        kernel(cpos, cori, clen, gpos, mobile, bonded, anchor, start, nbr, k, rst, kp, True,
+               fc, mc, fg, area, en)
+        outs.append((fc, mc, fg, area))
+    for a, b in zip(*outs):
+        np.testing.assert_array_equal(a, b)
