@@ -8,6 +8,7 @@ bit of the result) is independent of the thread count.
 """
 
 import math
+import types
 
 import numba as nb
 import numpy as np
@@ -250,8 +251,20 @@ def _assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, 
 
 # The same loops compiled twice: threads pay off only for large scenes (benchmarks/agents_parallel.py
 # measures the crossover), and on a loaded machine a parallel region costs milliseconds.
-assemble_serial = nb.njit(cache=True)(_assemble)
-assemble_parallel = nb.njit(cache=True, parallel=True)(_assemble)
+def _named(func, name):
+    # A distinct qualified name gives each compiled variant its own entry in numba's on-disk cache
+    # (the cache is keyed by the Python function's name, not by the compilation flags).
+    code = func.__code__.replace(co_name=name)
+    if hasattr(code, "co_qualname"):
+        code = code.replace(co_qualname=name)
+    twin = types.FunctionType(code, func.__globals__, name, func.__defaults__, func.__closure__)
+    twin.__qualname__ = name
+    twin.__doc__ = func.__doc__
+    return twin
+
+
+assemble_serial = nb.njit(cache=True)(_named(_assemble, "assemble_serial"))
+assemble_parallel = nb.njit(cache=True, parallel=True)(_named(_assemble, "assemble_parallel"))
 PARALLEL_ABOVE = 20000
 
 
