@@ -37,3 +37,24 @@ def test_gel_box_is_bonded_outside_the_defect_and_fixed_far_away():
     s = np.clip(rel[:, 0], -0.5, 0.5)
     d = np.linalg.norm(rel - s[:, None] * np.array([1.0, 0, 0]), axis=1)
     assert d.min() >= p.R + p.R_gel
+
+
+def test_gel_glass_bond_breaks_at_its_opening_and_stores_gamma_a2():
+    from agents.forces import bond_stiffness
+    from agents.simulation import Simulation
+
+    p = AgentParams()
+    sim = Simulation(p, generations=3, seed=0)
+    k_b = bond_stiffness(p)
+    assert 0.5 * k_b * p.gel_bond_opening ** 2 == pytest.approx(p.Gamma * p.gel_spacing ** 2)
+    bonded = np.flatnonzero(sim.gel.bonded)
+    a, b = bonded[:2]
+    sim.gel.pos[a] = sim.lattice.anchor[a] + [0.0, 0.0, 0.99 * p.gel_bond_opening]
+    sim.gel.pos[b] = sim.lattice.anchor[b] + [0.0, 0.0, 1.01 * p.gel_bond_opening]
+    sim._debond(np.array([a, b], dtype=np.int64))
+    assert sim.gel.bonded[a] and not sim.gel.bonded[b]
+    # irreversible: back at its anchor the broken bond stays broken
+    sim.gel.pos[b] = sim.lattice.anchor[b]
+    sim._debond(np.array([a, b], dtype=np.int64))
+    assert not sim.gel.bonded[b]
+    assert sim.observe()["debonded_radius_um"] >= np.hypot(*sim.lattice.anchor[b, :2]) - 1e-9
