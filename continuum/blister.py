@@ -30,7 +30,7 @@ from petsc4py import PETSc
 
 from biofilm import validate
 from continuum import _dolfinx as dfx
-from continuum.materials import deformation_gradient, lame_lambda, neo_hookean_mixed
+from continuum.materials import displacement_gradient, lame_lambda, neo_hookean_mixed
 from continuum.mesh import load
 from continuum.solvers import direct_solver
 from meshes.blister import blister_msh, AXIS, BONDED, DELAMINATED
@@ -83,12 +83,13 @@ class Blister:
     """
 
     def __init__(self, level=DEFAULT_LEVEL, R_out=DEFAULT_R_OUT, nu=0.5, degree=2,
-                 quadrature_degree=4, cells_per_quarter=8, comm=MPI.COMM_WORLD):
+                 quadrature_degree=4, cells_per_quarter=8, geometry_order=2, comm=MPI.COMM_WORLD):
         self.nu = check_nu(nu)
         self.level = validate.integer("level", level, minimum=0)
         self.R_out = validate.positive("R_out", R_out)
         self.comm = comm
-        path = blister_msh(self.level, self.R_out, cells_per_quarter) if comm.rank == 0 else None
+        path = (blister_msh(self.level, self.R_out, cells_per_quarter, geometry_order)
+                if comm.rank == 0 else None)
         path = comm.bcast(str(path) if path is not None else None, root=0)
         self.mesh, _, self.facets = load(path, comm)
         mesh = self.mesh
@@ -101,8 +102,8 @@ class Blister:
         R = ufl.SpatialCoordinate(mesh)[0]
         inv_lambda = 0.0 if self.nu == 0.5 else 1.0 / lame_lambda(1.0, self.nu)
 
-        F = deformation_gradient(u, R)
-        psi = neo_hookean_mixed(F, q, mu=1.0, inv_lambda=inv_lambda)
+        H = displacement_gradient(u, R)
+        psi = neo_hookean_mixed(H, q, mu=1.0, inv_lambda=inv_lambda)
         dx = ufl.dx(metadata={"quadrature_degree": quadrature_degree})
         ds = ufl.Measure("ds", domain=mesh, subdomain_data=self.facets,
                          metadata={"quadrature_degree": quadrature_degree})
@@ -187,44 +188,39 @@ class Blister:
         self.V = V
         self._tangent = tangent
 
-    def newton(self, V_target, rtol=1e-8, vtol=1e-10, floor=1e-6, max_iterations=12, predicted=None):
+    def newton(self, V_target, etol=1e-7, vtol=1e-10, max_iterations=12, predicted=None):
         """Bordered Newton at prescribed volume; returns the iteration count or raises ConvergenceError.
 
-        Converged when the volume error is below ``vtol`` V_target and the residual is below ``rtol``
-        times the pressure load P |g|, or below ``floor`` P |g| and no longer decreasing (the round-off
-        floor of the direct solve, about 1e-9 on these graded meshes). ``predicted`` is the
-        (vector, dP) step already applied by :meth:`predict`; it is backtracked like a Newton step if it
-        inverts an element.
+        Converged when the volume error is below ``vtol`` V_target and the energy norm of the Newton
+        correction, |dw . G|, is below ``etol`` times the pressure work P V (the error it leaves in f is
+        of second order in the correction). A residual-norm test would not do: its round-off floor
+        grows with the conditioning of the tangent, from 1e-9 P |g| at small x on the level-1 mesh to
+        1e-6 at x = 0.26 on level 2, where the corrections are already at round-off. ``predicted`` is
+        the (vector, dP) step already applied by :meth:`predict`; it is backtracked like a Newton step
+        if it inverts an element.
         """
         history = []
         step, step_P = predicted if predicted is not None else (None, 0.0)
         damping = 1.0
-        iteration = 0
-        while True:
+        for iteration in range(max_iterations + 1):
             self._assemble_vector(self.G, self._forms["G"])
             self._assemble_vector(self.g, self._forms["g"])
             volume = self.scalar("volume")
-            residual = self.G.norm()
-            if not (np.isfinite(residual) and np.isfinite(volume)):
-                # An element turned inside out (J <= 0, ln J undefined). dolfinx's NewtonSolver has no
-                # bordered system; here the step is simply halved back, up to 2^-10 of its length.
+            # ln J is undefined for an inverted element; its derivative 1/J is not, so the energy, not
+            # the residual, is what detects inversion.
+            residual = self.G.norm() + 0.0 * self.scalar("energy")
+            while not (np.isfinite(residual) and np.isfinite(volume)):
+                # An element turned inside out (J <= 0, ln J undefined): halve the last step back.
+                # (dolfinx's NewtonSolver cannot be used: it has no bordered volume constraint.)
                 if step is None or damping < 2.0**-10:
                     raise ConvergenceError("non-finite residual: an element inverted (J <= 0)", history)
                 damping *= 0.5
                 self._update(step, -damping)
                 self.P.value = float(self.P.value) - damping * step_P
-                continue
-            load = max(abs(float(self.P.value)) * self.g.norm(), 1e-300)
-            volume_error = abs(volume - V_target) / V_target
-            history.append((residual / load, volume_error))
-            stalled = len(history) > 1 and history[-1][0] <= floor and history[-1][0] > 0.5 * history[-2][0]
-            if iteration > 0 and volume_error <= vtol and (residual <= rtol * load or stalled):
-                self.V = V_target
-                self._tangent = (self.b.copy(), self.g.dot(self.b))
-                return iteration
-            if iteration == max_iterations:
-                break
-            iteration += 1
+                self._assemble_vector(self.G, self._forms["G"])
+                self._assemble_vector(self.g, self._forms["g"])
+                volume = self.scalar("volume")
+                residual = self.G.norm() + 0.0 * self.scalar("energy")
             self._assemble_tangent()
             self.ksp.setOperators(self.K)
             self.G.scale(-1.0)
@@ -236,8 +232,15 @@ class Blister:
             gb = self.g.dot(self.b)
             dP = (V_target - volume - self.g.dot(self.a)) / gb
             self.a.axpy(dP, self.b)
+            energy_error = abs(self.a.dot(self.G)) / max(abs(float(self.P.value) * V_target), 1e-300)
+            volume_error = abs(volume - V_target) / V_target
+            history.append((energy_error, volume_error))
             self._update(self.a)
             self.P.value = float(self.P.value) + dP
+            if volume_error <= vtol and energy_error <= etol:
+                self.V = V_target
+                self._tangent = (self.b.copy(), gb)
+                return iteration + 1
             step, step_P, damping = self.a, dP, 1.0
         raise ConvergenceError(f"Newton did not converge in {max_iterations} iterations", history)
 

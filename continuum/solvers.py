@@ -20,6 +20,5 @@ def direct_solver(A, comm, package="mumps"):
         pc.setFactorSetUpSolverType()
         F = pc.getFactorMatrix()
         F.setMumpsIcntl(14, 200)  # workspace headroom: fill-in of the mixed tangent is uneven
-        F.setMumpsIcntl(24, 1)  # detect null pivots instead of failing silently
     ksp.setFromOptions()
     return ksp

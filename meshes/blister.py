@@ -30,7 +30,7 @@ DELAMINATED, BONDED, AXIS, FAR = 1, 2, 3, 4
 TAGS = {"delaminated": DELAMINATED, "bonded": BONDED, "axis": AXIS, "far": FAR}
 
 
-def blister_msh(level=0, R_out=50.0, cells_per_quarter=8, directory=None):
+def blister_msh(level=0, R_out=50.0, cells_per_quarter=8, order=2, directory=None):
     """Path of a cached ``.msh`` of the graded blister mesh.
 
     Parameters
@@ -41,6 +41,12 @@ def blister_msh(level=0, R_out=50.0, cells_per_quarter=8, directory=None):
         Outer (equatorial) radius of the truncated gel, in units of r_b (> 2).
     cells_per_quarter : int
         Cells along the quarter eta in [0, pi/2] at level 0.
+    order : int
+        Geometry order. With 2 (default) the mid-edge nodes are mapped too, so each cell is the
+        quadratic image of a square-cut triangle of (xi, eta); at the tip, where the map is w -> w^2/2,
+        that image is exact and the quadratic displacement contains the sqrt(distance) tip field
+        itself (the idea of quarter-point elements). Straight cells (order 1) cap the energy error at
+        O(h^2) whatever the polynomial degree, because the tip cell never resolves the singularity.
     """
     if not R_out > 2.0:
         raise ValueError(f"R_out must be > 2 (in units of r_b), got {R_out!r}")
@@ -48,9 +54,12 @@ def blister_msh(level=0, R_out=50.0, cells_per_quarter=8, directory=None):
         raise ValueError(f"level must be an integer >= 0, got {level!r}")
     if int(cells_per_quarter) < 2:
         raise ValueError(f"cells_per_quarter must be >= 2, got {cells_per_quarter!r}")
-    params = dict(level=int(level), R_out=float(R_out), n=int(cells_per_quarter) * 2 ** int(level))
-    return cached_msh("blister", params, lambda path: _build(path, params["R_out"], params["n"]),
-                      directory)
+    if int(order) not in (1, 2):
+        raise ValueError(f"order must be 1 or 2, got {order!r}")
+    params = dict(level=int(level), R_out=float(R_out), n=int(cells_per_quarter) * 2 ** int(level),
+                  order=int(order))
+    return cached_msh("blister", params,
+                      lambda path: _build(path, params["R_out"], params["n"], params["order"]), directory)
 
 
 def oblate_map(xi, eta):
@@ -64,7 +73,7 @@ def cells_along(R_out, n_eta):
     return max(2, round(xi_max / (0.5 * math.pi) * n_eta))
 
 
-def _build(path, R_out, n_eta):
+def _build(path, R_out, n_eta, order):
     xi_max = math.acosh(R_out)
     n_xi = cells_along(R_out, n_eta)
     with session("blister") as gmsh:
@@ -85,6 +94,7 @@ def _build(path, R_out, n_eta):
         for curve, tag in ((delaminated, DELAMINATED), (bonded, BONDED), (axis, AXIS), (far, FAR)):
             gmsh.model.addPhysicalGroup(1, [curve], tag)
         gmsh.model.mesh.generate(2)
+        gmsh.model.mesh.setOrder(order)
         tags, coords, _ = gmsh.model.mesh.getNodes()
         coords = coords.reshape(-1, 3)
         r, z = oblate_map(coords[:, 0], coords[:, 1])
@@ -102,7 +112,8 @@ def describe(path):
         _, coords, _ = gmsh.model.mesh.getNodes()
         types, _, nodes = gmsh.model.mesh.getElements(2)
         xy = coords.reshape(-1, 3)[:, :2]
-        tri = nodes[0].reshape(-1, 3).astype(np.int64) - 1
+        per_cell = {2: 3, 9: 6}[int(types[0])]
+        tri = nodes[0].reshape(-1, per_cell)[:, :3].astype(np.int64) - 1
         tags, _, _ = gmsh.model.mesh.getNodes()
         order = np.empty(int(tags.max()) + 1, dtype=np.int64)
         order[tags.astype(np.int64)] = np.arange(tags.size)
