@@ -16,8 +16,9 @@ import dolfinx.io.gmshio
 import dolfinx.mesh
 from petsc4py import PETSc
 
-# FFCx compiles forms through setuptools, whose INFO lines would flood stderr on every new form.
-logging.getLogger().setLevel(logging.WARNING)
+# FFCx compiles forms through cffi/setuptools, which lowers the root logger to INFO and logs every
+# compiler command line there; a filter on the root logger keeps those lines off stderr.
+logging.getLogger().addFilter(lambda record: record.levelno >= logging.WARNING)
 
 VERSION = tuple(int(p) for p in dolfinx.__version__.split(".")[:2])
 LEGACY = VERSION < (0, 7)  # 0.5.x: UFL elements, VectorFunctionSpace, u.vector, *_params
@@ -107,24 +108,24 @@ def cell_name(mesh):
     return mesh.topology.cell_name() if not LEGACY else mesh.ufl_cell().cellname()
 
 
-def write_xdmf(path, mesh, functions, t=0.0):
-    """Write Functions to an XDMF file readable by ParaView.
+def write_fields(path, mesh, functions, t=0.0):
+    """Write Functions to a VTK (.pvd) file readable by ParaView.
 
-    Every function is first interpolated onto a Lagrange space of the mesh's geometry degree: 0.9
-    refuses to write a P2 field on a P1 mesh and 0.5.2 silently wrote vertex values only.
+    Every function is first interpolated onto a Lagrange space of the mesh's geometry degree, the form
+    VTK needs. (XDMF is not used: writing a field on the isoparametric blister mesh makes dolfinx
+    pull points back through the tip cell, whose geometric Jacobian vanishes at the tip, and 0.5.2
+    stops with "Newton method failed to converge for non-affine geometry".)
     """
-    degree = mesh.geometry.cmaps[0].degree if not LEGACY else mesh.geometry.cmap.degree
-    with dolfinx.io.XDMFFile(mesh.comm, str(path), "w") as xdmf:
-        xdmf.write_mesh(mesh)
-        for name, u in functions.items():
-            shape = u.ufl_shape
-            if shape:
-                V = function_space(mesh, element(mesh, "Lagrange", degree, shape=shape))
-            else:
-                V = function_space(mesh, element(mesh, "Lagrange", degree))
-            w = dolfinx.fem.Function(V, name=name)
-            w.interpolate(u)
-            xdmf.write_function(w, t)
+    degree = mesh.geometry.cmap.degree
+    out = []
+    for name, u in functions.items():
+        shape = u.ufl_shape
+        V = function_space(mesh, element(mesh, "Lagrange", degree, shape=shape if shape else None))
+        w = dolfinx.fem.Function(V, name=name)
+        w.interpolate(u)
+        out.append(w)
+    with dolfinx.io.VTKFile(mesh.comm, str(path), "w") as vtk:
+        vtk.write_function(out, t)
 
 
 def assemble_scalar(mesh, compiled_form):
@@ -135,4 +136,4 @@ def assemble_scalar(mesh, compiled_form):
 ScalarType = PETSc.ScalarType
 __all__ = ["VERSION", "LEGACY", "element", "mixed_element", "function_space", "vector_space",
            "scalar_space", "petsc_vec", "form", "model_to_mesh", "apply_lifting", "cell_name",
-           "write_xdmf", "assemble_scalar", "ScalarType"]
+           "write_fields", "assemble_scalar", "ScalarType"]

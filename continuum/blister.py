@@ -37,6 +37,10 @@ from meshes.blister import blister_msh, AXIS, BONDED, DELAMINATED
 
 DEFAULT_LEVEL = 1
 DEFAULT_R_OUT = 50.0
+# Level 0 has 4 cells along the quarter eta in [0, pi/2]; level 1 (8 cells, 1.9 s to x = 1000) is the
+# default. Finer isoparametric meshes resolve a tip instability of the incompressible fold at the crack
+# tip (12 cells: Newton fails near x = 0.45; 16 cells: near x = 0.2), see docs/energy-function.md.
+CELLS_PER_QUARTER = 4
 
 
 class ConvergenceError(RuntimeError):
@@ -83,7 +87,8 @@ class Blister:
     """
 
     def __init__(self, level=DEFAULT_LEVEL, R_out=DEFAULT_R_OUT, nu=0.5, degree=2,
-                 quadrature_degree=4, cells_per_quarter=8, geometry_order=2, comm=MPI.COMM_WORLD):
+                 quadrature_degree=4, cells_per_quarter=CELLS_PER_QUARTER, geometry_order=2,
+                 comm=MPI.COMM_WORLD):
         self.nu = check_nu(nu)
         self.level = validate.integer("level", level, minimum=0)
         self.R_out = validate.positive("R_out", R_out)
