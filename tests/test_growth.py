@@ -37,9 +37,9 @@ def test_toughness_exponent_two_fifths(ef):
 
 def test_friction_limited_exponent_one_fifth(ef):
     """H/M = 10, x >> 1: friction-elastic balance (16) with F ~ x^(1/2) gives r_b ~ V^(1/5)."""
-    traj = growth.integrate(1e3, 1e2, 1e5, ef=ef)
-    slope, x, regime = fitted_slope(traj, 1e4, 1e5)
-    assert x.min() > 50
+    traj = growth.integrate(1e3, 1e2, 1e6, ef=ef)
+    slope, x, regime = fitted_slope(traj, 1e5, 1e6)
+    assert x.min() > 50 and x.max() < ef.x_max  # x >> 1, inside the FEM table
     assert set(regime) == {regimes.FRICTION_LIMITED}
     assert slope == pytest.approx(0.2, abs=0.02)
 

@@ -1,6 +1,7 @@
 """Regime classification and the regime map (compiled kernel, CSV, figure, MPI split)."""
 
 import csv
+import json
 import os
 import shutil
 import subprocess
@@ -106,7 +107,8 @@ def test_mpirun_splits_the_grid_and_rank0_writes_the_same_map(ef, tmp_path):
     par = subprocess.run(["mpirun", "-n", "2", biofilm, *args, "--out", str(tmp_path / "p.csv")],
                          env=env, capture_output=True, text=True, timeout=120)
     assert par.returncode == 0, par.stderr
-    assert par.stdout.count("{") == 1  # only rank 0 prints
-    assert '"ranks": 2' in par.stdout
+    lines = par.stdout.splitlines()
+    assert len(lines) == 1  # only rank 0 prints
+    assert json.loads(lines[0])["ranks"] == 2
     body = [open(tmp_path / n).read().split("\n", 1)[1] for n in ("s.csv", "p.csv")]
     assert body[0] == body[1]
