@@ -33,8 +33,10 @@ def test_lame_same_answer_under_mpirun_2(run_cli):
     assert code2 == 0, err2
     serial, parallel = json.loads(out1), json.loads(out2)
     assert parallel["mpi_ranks"] == 2
-    np.testing.assert_allclose(parallel["errors"], serial["errors"], rtol=1e-10, atol=0)
+    # the displacement itself agrees to 1e-10; the error norms are differences of nearly equal
+    # numbers (|u_h - u| ~ 1e-6 |u|), so their relative agreement is 1e-10 / 1e-6 poorer
     np.testing.assert_allclose(parallel["u_r_inner"], serial["u_r_inner"], rtol=1e-10)
+    np.testing.assert_allclose(parallel["errors"], serial["errors"], rtol=1e-6, atol=0)
 
 
 def test_cli_bad_option_is_one_error_line(run_cli):

@@ -1,0 +1,135 @@
+"""Physics of the finite-element energy function f(x) (continuum.blister, continuum.table)."""
+
+import csv
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+from scipy.interpolate import CubicSpline
+
+from continuum.blister import Blister
+from continuum.cli_energy import energy
+from continuum.table import fem_path
+
+TABLE = os.path.join(os.path.dirname(__file__), "..", "continuum", "data", "f_table.csv")
+
+
+def read_table(path=TABLE):
+    with open(path) as fh:
+        rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+    return rows
+
+
+def test_small_x_matches_sneddon_penny_crack():
+    # REFERENCE.md: f -> 3/4 x^2, p -> 3/2 x, h -> 3x / (2 pi) as x -> 0
+    r = energy(1e-3, level=1)
+    x = r["x"]
+    assert abs(r["f"] / (0.75 * x**2) - 1) < 3e-3
+    assert abs(r["p"] / (1.5 * x) - 1) < 3e-3
+    assert abs(r["h"] / (3 * x / (2 * math.pi)) - 1) < 3e-3
+    assert abs(r["F"] / (0.75 * x**2) - 1) < 3e-3
+
+
+def test_discretisation_error_converges_at_second_order():
+    x = 1e-4
+    errors, sizes = [], []
+    for n in (4, 6, 8):
+        problem = Blister(level=0, cells_per_quarter=n)
+        state, _ = problem.solve_to(x)
+        errors.append(abs(state.f / (0.75 * x**2) - 1))
+        sizes.append(1.0 / n)
+        problem.destroy()
+    slope = np.polyfit(np.log(sizes), np.log(errors), 1)[0]
+    print("errors", errors, "observed order", slope)
+    assert 1.7 < slope < 2.6
+    assert errors[-1] < 2e-3
+
+
+def test_work_of_the_pressure_equals_the_stored_energy():
+    xs = np.logspace(-3, 1, 41)
+    rows, failure = fem_path(xs, level=1)
+    assert failure is None
+    V = np.array([r["x"] for r in rows])
+    p = np.array([r["p"] for r in rows])
+    f = np.array([r["f"] for r in rows])
+    # U(V) - U(V0) = int p dV, integrated in ln V where p V is smooth
+    work = f[0] + CubicSpline(np.log(V), p * V).integrate(np.log(V[0]), np.log(V[-1]))
+    assert abs(work - f[-1]) / f[-1] < 1e-3
+    # and the pressure rises monotonically (no limit point in p(V))
+    assert np.all(np.diff(p) > 0)
+
+
+def test_shipped_table_regenerates_within_its_error_bars():
+    rows = read_table()
+    fem = [r for r in rows if r["source"] == "fem"]
+    assert len(rows) >= 40 and float(rows[0]["x"]) <= 1e-4 and float(rows[-1]["x"]) >= 1e3
+    assert max(float(r["x"]) for r in fem) >= 100
+    picks = [fem[5], fem[len(fem) // 2], fem[-10]]
+    xs = [float(r["x"]) for r in picks]
+    regenerated, failure = fem_path(xs, level=1)
+    assert failure is None
+    for r, g in zip(picks, regenerated):
+        err = float(r["err_f"])
+        assert abs(g["f"] - float(r["f"])) <= max(err, 1e-9 * abs(g["f"])), (r["x"], g["f"], r["f"])
+    for r in fem:
+        if float(r["x"]) <= 100:
+            assert float(r["err_f"]) / float(r["f"]) < 3e-3
+
+
+def test_compressible_tables_approach_the_incompressible_one():
+    x = 0.1
+    f = {nu: energy(x, nu=nu, level=1)["f"] for nu in (0.45, 0.49, 0.499, 0.5)}
+    print(f)
+    # at prescribed volume a more compressible gel stores less energy
+    assert f[0.45] < f[0.49] < f[0.499] < f[0.5]
+    gaps = [abs(f[nu] - f[0.5]) / f[0.5] for nu in (0.45, 0.49, 0.499)]
+    assert gaps[0] > gaps[1] > gaps[2]
+    assert gaps[2] < 2e-3
+
+
+def test_truncation_radius_is_negligible():
+    x = 100.0
+    values = []
+    for R_out in (50.0, 100.0):
+        rows, failure = fem_path([1e-2, 1, 10, x], level=1, R_out=R_out)
+        assert failure is None
+        values.append(rows[-1]["f"])
+    assert abs(values[1] - values[0]) / values[1] < 1e-3
+
+
+def test_bad_input_raises_value_error():
+    with pytest.raises(ValueError, match="nu must be 0.5 or lie in"):
+        Blister(nu=0.2)
+    with pytest.raises(ValueError, match="x must be > 0"):
+        energy(-1.0)
+
+
+@pytest.mark.mpi
+def test_energy_same_under_mpirun_2(run_cli):
+    code1, out1, err1 = run_cli("energy", "--x", "0.01", "--json")
+    code2, out2, err2 = run_cli("energy", "--x", "0.01", "--json", ranks=2)
+    assert code1 == 0, err1
+    assert code2 == 0, err2
+    a, b = json.loads(out1), json.loads(out2)
+    assert b["mpi_ranks"] == 2
+    assert abs(a["f"] - b["f"]) / a["f"] < 1e-8
+
+
+def test_f_table_cli_bad_input_writes_nothing(run_cli, tmp_path):
+    out = tmp_path / "t.csv"
+    code, stdout, stderr = run_cli("f-table", "--out", str(out), "--nu", "0.6")
+    assert code == 2 and stderr.startswith("error:") and not out.exists()
+    code, stdout, stderr = run_cli("f-table", "--out", str(out), "--x-min", "10", "--x-max", "1")
+    assert code == 2 and not out.exists()
+
+
+def test_f_table_cli_writes_a_small_table(run_cli, tmp_path):
+    out = tmp_path / "t.csv"
+    code, stdout, stderr = run_cli("f-table", "--out", str(out), "--x-min", "1e-3", "--x-max", "1",
+                                   "--n", "4", "--json")
+    assert code == 0, stderr
+    rows = read_table(out)
+    assert len(rows) == 4 and all(r["source"] == "fem" for r in rows)
+    assert json.loads(stdout)["fem_points"] == 4
