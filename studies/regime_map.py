@@ -19,7 +19,7 @@ CASES = [
     ("cavitation: H = 1, M = 1e-3", 1.0, 1e-3, 1e5, 0.0),
     ("delamination (toughness): H = 0, M = 1e3", 0.0, 1e3, 1e5, 2 / 5),
     ("friction, x << 1: H = 100, M = 1e8", 1e2, 1e8, 1e5, 2 / 7),
-    ("friction, x >> 1: H = 1e3, M = 100", 1e3, 1e2, 1e5, 1 / 5),
+    ("friction, x >> 1: H = 1e3, M = 100", 1e3, 1e2, 1e6, 1 / 5),
 ]
 
 
