@@ -171,6 +171,7 @@ def write_csv(path, table, header_lines):
     try:
         with os.fdopen(fd, "w") as fh:
             fh.write(buffer.getvalue())
+        os.chmod(tmp, 0o644)  # mkstemp makes 0600; the table is data for everyone
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
