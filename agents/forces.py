@@ -65,8 +65,171 @@ def grid_for(cpos, clen, R, R_gel, has_gel):
     return origin, h, shape
 
 
-def _assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp, use_lists,
-             fc, mc, fg, area, energies):
+@nb.njit(cache=True)
+def _sort_rows(start, nbr):
+    """Sort every CSR row ascending (insertion sort: rows are short)."""
+    for i in range(start.shape[0] - 1):
+        lo = start[i]
+        hi = start[i + 1]
+        for a in range(lo + 1, hi):
+            v = nbr[a]
+            b = a - 1
+            while b >= lo and nbr[b] > v:
+                nbr[b + 1] = nbr[b]
+                b -= 1
+            nbr[b + 1] = v
+
+
+@nb.njit(cache=True)
+def build_lists(cpos, clen, gpos, mobile, R, R_gel, skin, use_lists):
+    """Neighbour (Verlet) lists in CSR form, each row sorted ascending.
+
+    ``cc``: for each cell the cells j != i with centre distance < ``(l_i + l_j)/2 + 2R + skin``;
+    ``cg``: for each cell the gel particles (all of them, mobile or not) with centre distance
+    < ``l_i/2 + R + R_gel + skin``; ``gc``: for each mobile particle (index into ``mobile``) the cells
+    that list it in ``cg``. ``use_lists=False`` lists all pairs (the O(N^2) reference). The kernel
+    still applies the exact range test, so the lists only have to be a superset of the pairs in
+    range, and because the rows are sorted the summation order - hence every bit of the forces -
+    does not depend on when (or with which skin) the lists were built.
+    """
+    n = cpos.shape[0]
+    m = gpos.shape[0]
+    nmob = mobile.shape[0]
+    cc_start = np.zeros(n + 1, dtype=np.int64)
+    cg_start = np.zeros(n + 1, dtype=np.int64)
+    if n == 0:
+        return (cc_start, np.zeros(0, dtype=np.int64), cg_start, np.zeros(0, dtype=np.int64),
+                np.zeros(nmob + 1, dtype=np.int64), np.zeros(0, dtype=np.int64))
+    origin, h, shape = grid_for(cpos, clen, R, R_gel, False)
+    h += skin
+    cstart, corder = build_cell_list(cpos, origin, h, shape)
+    g_origin, g_h, g_shape = grid_for(cpos, clen, R, R_gel, True)
+    g_h += skin
+    gstart_bins, gorder = build_cell_list(gpos, g_origin, g_h, g_shape)
+    cc_nbr = np.empty(0, dtype=np.int64)
+    cg_nbr = np.empty(0, dtype=np.int64)
+    for sweep in range(2):
+        if sweep == 1:
+            for i in range(n):
+                cc_start[i + 1] += cc_start[i]
+                cg_start[i + 1] += cg_start[i]
+            cc_nbr = np.empty(cc_start[n], dtype=np.int64)
+            cg_nbr = np.empty(cg_start[n], dtype=np.int64)
+        for i in range(n):
+            fill_cc = cc_start[i] if sweep == 1 else 0
+            fill_cg = cg_start[i] if sweep == 1 else 0
+            count_cc = 0
+            count_cg = 0
+            li = clen[i]
+            bi, bj, bk = bin_coords(cpos[i, 0], cpos[i, 1], cpos[i, 2], origin, h)
+            for a in range(27 if use_lists else 1):
+                if use_lists:
+                    ii = bi + a % 3 - 1
+                    jj = bj + (a // 3) % 3 - 1
+                    kk = bk + a // 9 - 1
+                    if (ii < 0 or jj < 0 or kk < 0 or ii >= shape[0] or jj >= shape[1]
+                            or kk >= shape[2]):
+                        continue
+                    b = ii + shape[0] * (jj + shape[1] * kk)
+                    c_lo, c_hi = cstart[b], cstart[b + 1]
+                else:
+                    c_lo, c_hi = 0, n
+                for q in range(c_lo, c_hi):
+                    j = corder[q] if use_lists else q
+                    if j == i:
+                        continue
+                    if use_lists:
+                        reach = 0.5 * (li + clen[j]) + 2.0 * R + skin
+                        dx = cpos[i, 0] - cpos[j, 0]
+                        dy = cpos[i, 1] - cpos[j, 1]
+                        dz = cpos[i, 2] - cpos[j, 2]
+                        if dx * dx + dy * dy + dz * dz >= reach * reach:
+                            continue
+                    if sweep == 1:
+                        cc_nbr[fill_cc + count_cc] = j
+                    count_cc += 1
+            bi, bj, bk = bin_coords(cpos[i, 0], cpos[i, 1], cpos[i, 2], g_origin, g_h)
+            for a in range((27 if use_lists else 1) if m > 0 else 0):
+                if use_lists:
+                    ii = bi + a % 3 - 1
+                    jj = bj + (a // 3) % 3 - 1
+                    kk = bk + a // 9 - 1
+                    if (ii < 0 or jj < 0 or kk < 0 or ii >= g_shape[0] or jj >= g_shape[1]
+                            or kk >= g_shape[2]):
+                        continue
+                    b = ii + g_shape[0] * (jj + g_shape[1] * kk)
+                    g_lo, g_hi = gstart_bins[b], gstart_bins[b + 1]
+                else:
+                    g_lo, g_hi = 0, m
+                for q in range(g_lo, g_hi):
+                    g = gorder[q] if use_lists else q
+                    if use_lists:
+                        reach = 0.5 * li + R + R_gel + skin
+                        dx = cpos[i, 0] - gpos[g, 0]
+                        dy = cpos[i, 1] - gpos[g, 1]
+                        dz = cpos[i, 2] - gpos[g, 2]
+                        if dx * dx + dy * dy + dz * dz >= reach * reach:
+                            continue
+                    if sweep == 1:
+                        cg_nbr[fill_cg + count_cg] = g
+                    count_cg += 1
+            if sweep == 0:
+                cc_start[i + 1] = count_cc
+                cg_start[i + 1] = count_cg
+    _sort_rows(cc_start, cc_nbr)
+    _sort_rows(cg_start, cg_nbr)
+    # transpose cg onto the mobile particles; cells are visited in ascending order, so rows come
+    # out sorted
+    slot = -np.ones(m, dtype=np.int64)
+    for p in range(nmob):
+        slot[mobile[p]] = p
+    gc_start = np.zeros(nmob + 1, dtype=np.int64)
+    for q in range(cg_nbr.shape[0]):
+        p = slot[cg_nbr[q]]
+        if p >= 0:
+            gc_start[p + 1] += 1
+    for p in range(nmob):
+        gc_start[p + 1] += gc_start[p]
+    fill = gc_start[:-1].copy()
+    gc_nbr = np.empty(gc_start[nmob], dtype=np.int64)
+    for i in range(n):
+        for q in range(cg_start[i], cg_start[i + 1]):
+            p = slot[cg_nbr[q]]
+            if p >= 0:
+                gc_nbr[fill[p]] = i
+                fill[p] += 1
+    return cc_start, cc_nbr, cg_start, cg_nbr, gc_start, gc_nbr
+
+
+@nb.njit(cache=True)
+def lists_still_valid(cpos, clen, gpos, mobile, ref_cpos, ref_clen, ref_gmob, skin):
+    """True if lists built at (ref_cpos, ref_clen, ref_gmob = gpos[mobile]) with ``skin`` still
+    contain every pair in range: a pair absent from the lists was at least ``range + skin`` apart,
+    and since then the distance shrank by at most the two displacements while the range grew by
+    at most half the two length increases."""
+    n = cpos.shape[0]
+    if ref_cpos.shape[0] != n or ref_gmob.shape[0] != mobile.shape[0]:
+        return False
+    dc = 0.0
+    dl = 0.0
+    for i in range(n):
+        dx = cpos[i, 0] - ref_cpos[i, 0]
+        dy = cpos[i, 1] - ref_cpos[i, 1]
+        dz = cpos[i, 2] - ref_cpos[i, 2]
+        dc = max(dc, math.sqrt(dx * dx + dy * dy + dz * dz))
+        dl = max(dl, clen[i] - ref_clen[i])
+    dg = 0.0
+    for p in range(mobile.shape[0]):
+        g = mobile[p]
+        dx = gpos[g, 0] - ref_gmob[p, 0]
+        dy = gpos[g, 1] - ref_gmob[p, 1]
+        dz = gpos[g, 2] - ref_gmob[p, 2]
+        dg = max(dg, math.sqrt(dx * dx + dy * dy + dz * dz))
+    return 2.0 * dc + dl < skin and dc + dg + 0.5 * dl < skin
+
+
+def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,
+                    cc_start, cc_nbr, cg_start, cg_nbr, gc_start, gc_nbr, fc, mc, fg, area, energies):
     """Forces ``fc`` and moments ``mc`` on cells, forces ``fg`` on mobile gel particles, glass contact
     areas ``area`` of cells, and the energies [cell-cell, cell-gel, cell-glass, springs, gel-glass].
 
@@ -77,23 +240,17 @@ def _assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, 
     bonded : (M,) bool, particle bonded to the glass at ``anchor`` (M, 3).
     gstart, gnbr, gk, grest : the spring network in CSR form (see :func:`agents.gel.springs_to_csr`).
     kp : packed parameters (:func:`pack`).
-    use_lists : bool; False evaluates all pairs (the O(N^2) reference used by the tests).
-    fc, mc, fg, area, energies : outputs, overwritten.
+    cc_*, cg_*, gc_* : neighbour lists from :func:`build_lists` (supersets of the pairs in range).
+    fc, mc, fg, area, energies : outputs, overwritten (rows of ``fg`` of non-mobile particles are
+    not touched).
     """
     n = cpos.shape[0]
-    m = gpos.shape[0]
     R = kp[K_R]
     d_core = kp[K_DCORE]
     E0 = kp[K_E0]
     Ec = kp[K_EC]
     R_gel = kp[K_RGEL]
     gamma = kp[K_GAMMA]
-    # Two grids: cells binned at the cell-cell range, and cells and gel binned at the cell-gel range.
-    origin, h, shape = grid_for(cpos, clen, R, R_gel, False)
-    cstart, corder = build_cell_list(cpos, origin, h, shape)
-    g_origin, g_h, g_shape = grid_for(cpos, clen, R, R_gel, True)
-    gcstart, gcorder = build_cell_list(cpos, g_origin, g_h, g_shape)
-    gstart_bins, gorder = build_cell_list(gpos, g_origin, g_h, g_shape)
     e_cc = np.zeros(n)
     e_cg = np.zeros(n)
     e_glass = np.zeros(n)
@@ -109,65 +266,38 @@ def _assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, 
         mz = 0.0
         ecc = 0.0
         ecg = 0.0
-        bi, bj, bk = bin_coords(ci[0], ci[1], ci[2], origin, h)
-        for a in range(27 if use_lists else 1):
-            if use_lists:
-                ii = bi + a % 3 - 1
-                jj = bj + (a // 3) % 3 - 1
-                kk = bk + a // 9 - 1
-                if ii < 0 or jj < 0 or kk < 0 or ii >= shape[0] or jj >= shape[1] or kk >= shape[2]:
-                    continue
-                b = ii + shape[0] * (jj + shape[1] * kk)
-                c_lo, c_hi = cstart[b], cstart[b + 1]
-            else:
-                c_lo, c_hi = 0, n
-            for q in range(c_lo, c_hi):
-                j = corder[q] if use_lists else q
-                if j == i:
-                    continue
-                reach = 0.5 * (li + clen[j]) + 2.0 * R
-                dx = ci[0] - cpos[j, 0]
-                dy = ci[1] - cpos[j, 1]
-                dz = ci[2] - cpos[j, 2]
-                if dx * dx + dy * dy + dz * dz >= reach * reach:
-                    continue
-                r = cell_cell_contact(ci, ni, li, cpos[j], cori[j], clen[j], R, E0, Ec, d_core)
-                fx += r[0]
-                fy += r[1]
-                fz += r[2]
-                mx += r[3]
-                my += r[4]
-                mz += r[5]
-                ecc += 0.5 * r[6]
-        bi, bj, bk = bin_coords(ci[0], ci[1], ci[2], g_origin, g_h)
-        for a in range((27 if use_lists else 1) if m > 0 else 0):
-            if use_lists:
-                ii = bi + a % 3 - 1
-                jj = bj + (a // 3) % 3 - 1
-                kk = bk + a // 9 - 1
-                if (ii < 0 or jj < 0 or kk < 0 or ii >= g_shape[0] or jj >= g_shape[1]
-                        or kk >= g_shape[2]):
-                    continue
-                b = ii + g_shape[0] * (jj + g_shape[1] * kk)
-                g_lo, g_hi = gstart_bins[b], gstart_bins[b + 1]
-            else:
-                g_lo, g_hi = 0, m
-            for q in range(g_lo, g_hi):
-                g = gorder[q] if use_lists else q
-                reach = 0.5 * li + R + R_gel
-                dx = ci[0] - gpos[g, 0]
-                dy = ci[1] - gpos[g, 1]
-                dz = ci[2] - gpos[g, 2]
-                if dx * dx + dy * dy + dz * dz >= reach * reach:
-                    continue
-                r = cell_gel_contact(ci, ni, li, gpos[g], R, R_gel, E0, Ec, d_core, gamma)
-                fx += r[0]
-                fy += r[1]
-                fz += r[2]
-                mx += r[3]
-                my += r[4]
-                mz += r[5]
-                ecg += r[6]
+        for q in range(cc_start[i], cc_start[i + 1]):
+            j = cc_nbr[q]
+            reach = 0.5 * (li + clen[j]) + 2.0 * R
+            dx = ci[0] - cpos[j, 0]
+            dy = ci[1] - cpos[j, 1]
+            dz = ci[2] - cpos[j, 2]
+            if dx * dx + dy * dy + dz * dz >= reach * reach:
+                continue
+            r = cell_cell_contact(ci, ni, li, cpos[j], cori[j], clen[j], R, E0, Ec, d_core)
+            fx += r[0]
+            fy += r[1]
+            fz += r[2]
+            mx += r[3]
+            my += r[4]
+            mz += r[5]
+            ecc += 0.5 * r[6]
+        for q in range(cg_start[i], cg_start[i + 1]):
+            g = cg_nbr[q]
+            reach = 0.5 * li + R + R_gel
+            dx = ci[0] - gpos[g, 0]
+            dy = ci[1] - gpos[g, 1]
+            dz = ci[2] - gpos[g, 2]
+            if dx * dx + dy * dy + dz * dz >= reach * reach:
+                continue
+            r = cell_gel_contact(ci, ni, li, gpos[g], R, R_gel, E0, Ec, d_core, gamma)
+            fx += r[0]
+            fy += r[1]
+            fz += r[2]
+            mx += r[3]
+            my += r[4]
+            mz += r[5]
+            ecg += r[6]
         w = cell_glass_contact(ci, ni, li, R, E0, Ec, d_core, kp[K_SIGMA0])
         fc[i, 0] = fx
         fc[i, 1] = fy
@@ -190,31 +320,18 @@ def _assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, 
         fx = 0.0
         fy = 0.0
         fz = 0.0
-        bi, bj, bk = bin_coords(xg[0], xg[1], xg[2], g_origin, g_h)
-        for a in range(27 if (use_lists and n > 0) else (1 if n > 0 else 0)):
-            if use_lists:
-                ii = bi + a % 3 - 1
-                jj = bj + (a // 3) % 3 - 1
-                kk = bk + a // 9 - 1
-                if (ii < 0 or jj < 0 or kk < 0 or ii >= g_shape[0] or jj >= g_shape[1]
-                        or kk >= g_shape[2]):
-                    continue
-                b = ii + g_shape[0] * (jj + g_shape[1] * kk)
-                c_lo, c_hi = gcstart[b], gcstart[b + 1]
-            else:
-                c_lo, c_hi = 0, n
-            for q in range(c_lo, c_hi):
-                i = gcorder[q] if use_lists else q
-                reach = 0.5 * clen[i] + R + R_gel
-                dx = cpos[i, 0] - xg[0]
-                dy = cpos[i, 1] - xg[1]
-                dz = cpos[i, 2] - xg[2]
-                if dx * dx + dy * dy + dz * dz >= reach * reach:
-                    continue
-                r = cell_gel_contact(cpos[i], cori[i], clen[i], xg, R, R_gel, E0, Ec, d_core, gamma)
-                fx -= r[0]
-                fy -= r[1]
-                fz -= r[2]
+        for q in range(gc_start[p], gc_start[p + 1]):
+            i = gc_nbr[q]
+            reach = 0.5 * clen[i] + R + R_gel
+            dx = cpos[i, 0] - xg[0]
+            dy = cpos[i, 1] - xg[1]
+            dz = cpos[i, 2] - xg[2]
+            if dx * dx + dy * dy + dz * dz >= reach * reach:
+                continue
+            r = cell_gel_contact(cpos[i], cori[i], clen[i], xg, R, R_gel, E0, Ec, d_core, gamma)
+            fx -= r[0]
+            fy -= r[1]
+            fz -= r[2]
         es = 0.0
         for s in range(gstart[g], gstart[g + 1]):
             j = gnbr[s]
@@ -263,14 +380,44 @@ def _named(func, name):
     return twin
 
 
-assemble_serial = nb.njit(cache=True)(_named(_assemble, "assemble_serial"))
-assemble_parallel = nb.njit(cache=True, parallel=True)(_named(_assemble, "assemble_parallel"))
+assemble_lists_serial = nb.njit(cache=True)(_named(_assemble_lists, "assemble_lists_serial"))
+assemble_lists_parallel = nb.njit(cache=True, parallel=True)(
+    _named(_assemble_lists, "assemble_lists_parallel"))
 PARALLEL_ABOVE = 20000
 
 
-def assemble(*args, parallel=None):
-    """Dispatch to the serial or threaded kernel (``parallel=None``: threaded above
-    ``PARALLEL_ABOVE`` cells plus mobile gel particles)."""
+def assemble_with_lists(*args, parallel=None):
+    """:func:`_assemble_lists` dispatched to the serial or threaded kernel (``parallel=None``:
+    threaded above ``PARALLEL_ABOVE`` cells plus mobile gel particles)."""
     if parallel is None:
         parallel = args[0].shape[0] + args[4].shape[0] > PARALLEL_ABOVE
-    return (assemble_parallel if parallel else assemble_serial)(*args)
+    return (assemble_lists_parallel if parallel else assemble_lists_serial)(*args)
+
+
+def _assemble_fresh(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,
+                    use_lists, fc, mc, fg, area, energies, parallel=False):
+    lists = build_lists(cpos, clen, gpos, mobile, kp[K_R], kp[K_RGEL], 0.0, use_lists)
+    assemble_with_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest,
+                        kp, *lists, fc, mc, fg, area, energies, parallel=parallel)
+
+
+def assemble_serial(*args):
+    """All forces of a scene with freshly built lists, serial kernel (arguments as :func:`assemble`)."""
+    _assemble_fresh(*args, parallel=False)
+
+
+def assemble_parallel(*args):
+    """As :func:`assemble_serial` with the threaded kernel."""
+    _assemble_fresh(*args, parallel=True)
+
+
+def assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp, use_lists,
+             fc, mc, fg, area, energies, parallel=None):
+    """Forces ``fc``, moments ``mc``, gel forces ``fg`` (rows of the mobile particles), contact areas
+    and energies of a scene, with neighbour lists built for this call (``use_lists=False``: all
+    pairs). Time stepping reuses lists across evaluations instead
+    (:class:`agents.integrate.Dynamics`)."""
+    if parallel is None:
+        parallel = cpos.shape[0] + mobile.shape[0] > PARALLEL_ABOVE
+    _assemble_fresh(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,
+                    use_lists, fc, mc, fg, area, energies, parallel=parallel)

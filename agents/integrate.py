@@ -18,7 +18,8 @@ import math
 import numba as nb
 import numpy as np
 
-from agents.forces import assemble, pack
+from agents.forces import (K_R, K_RGEL, assemble, assemble_with_lists, build_lists,
+                           lists_still_valid, pack)
 from agents.mobility import cell_velocities
 
 
@@ -84,6 +85,12 @@ class Dynamics:
         self.parallel = None  # None: by scene size (agents.forces.PARALLEL_ABOVE)
         self.energies = np.zeros(5)
         self.evaluations = 0
+        # Verlet lists: rebuilt when something moved or grew by more than the skin allows; the
+        # forces do not depend on when they were built (agents.forces.build_lists)
+        self.skin = 0.6
+        self._lists = None
+        self._ref = None
+        self.list_builds = 0
 
     def forces(self, cells, gpos, mobile, bonded):
         """Forces, moments, gel forces (rows of all particles), contact areas; energies in self."""
@@ -93,9 +100,23 @@ class Dynamics:
         fg = np.zeros_like(gpos)
         area = np.zeros(n)
         start, nbr, k, rest = self.csr
-        assemble(cells.pos, cells.ori, cells.length, gpos, mobile, bonded, self.anchor, start, nbr,
-                 k, rest, self.kp, self.use_lists, fc, mc, fg, area, self.energies,
-                 parallel=self.parallel)
+        if not self.use_lists:
+            assemble(cells.pos, cells.ori, cells.length, gpos, mobile, bonded, self.anchor, start,
+                     nbr, k, rest, self.kp, False, fc, mc, fg, area, self.energies,
+                     parallel=self.parallel)
+            self.evaluations += 1
+            return fc, mc, fg, area
+        ref = self._ref
+        if (ref is None or ref[3].shape != mobile.shape or not np.array_equal(ref[3], mobile)
+                or not lists_still_valid(cells.pos, cells.length, gpos, mobile, ref[0], ref[1],
+                                         ref[2], self.skin)):
+            self._lists = build_lists(cells.pos, cells.length, gpos, mobile, self.kp[K_R],
+                                      self.kp[K_RGEL], self.skin, True)
+            self._ref = (cells.pos.copy(), cells.length.copy(), gpos[mobile], mobile.copy())
+            self.list_builds += 1
+        assemble_with_lists(cells.pos, cells.ori, cells.length, gpos, mobile, bonded, self.anchor,
+                            start, nbr, k, rest, self.kp, *self._lists, fc, mc, fg, area,
+                            self.energies, parallel=self.parallel)
         self.evaluations += 1
         return fc, mc, fg, area
 

@@ -321,3 +321,37 @@ def test_threaded_kernel_gives_bit_identical_forces():
         outs.append((fc, mc, fg, area))
     for a, b in zip(*outs):
         np.testing.assert_array_equal(a, b)
+
+
+def test_verlet_lists_reused_across_moves_give_bit_identical_forces():
+    # lists built once with a skin and reused while things move less than the skin allows must give
+    # the very same bits as lists built for the current positions (sorted rows: same summation order)
+    from agents.forces import assemble_with_lists, build_lists, lists_still_valid
+
+    rng = np.random.default_rng(13)
+    kp = pack(P, 1000.0)
+    cpos, cori, clen, gpos, pairs, rest, stiff, bonded, anchor = _random_gel_scene(rng, 120, 150)
+    start, nbr, k, rst = springs_to_csr(len(gpos), pairs, stiff, rest)
+    mobile = np.arange(0, len(gpos), 2, dtype=np.int64)
+    skin = 0.6
+    lists = build_lists(cpos, clen, gpos, mobile, P.R, P.R_gel, skin, True)
+    ref = (cpos.copy(), clen.copy(), gpos[mobile].copy())
+    checked = 0
+    for _ in range(20):
+        cpos = cpos + rng.normal(size=cpos.shape) * 0.02
+        clen = clen + 0.005
+        gpos = gpos.copy()
+        gpos[mobile] += rng.normal(size=(len(mobile), 3)) * 0.02
+        if not lists_still_valid(cpos, clen, gpos, mobile, *ref, skin):
+            break
+        outs = []
+        for ls in (lists, build_lists(cpos, clen, gpos, mobile, P.R, P.R_gel, 0.0, True)):
+            fc, mc = np.zeros_like(cpos), np.zeros_like(cpos)
+            fg, area, en = np.zeros_like(gpos), np.zeros(len(cpos)), np.zeros(5)
+            assemble_with_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, start, nbr, k, rst, kp,
+                                *ls, fc, mc, fg, area, en)
+            outs.append((fc, mc, fg, area, en))
+        for a, b in zip(*outs):
+            np.testing.assert_array_equal(a, b)
+        checked += 1
+    assert checked >= 3
