@@ -1,0 +1,30 @@
+"""Stress test of the f(x) solver: x in [1e-4, 1e3], nu in {0.3, 0.45, 0.49, 0.5}, levels 0 and 1.
+
+Records, for every (nu, level): points reached, Newton failures that survived cutback (with the step and
+reason), cutbacks and the largest Newton iteration count of any point. Prints a Markdown table.
+
+    python -m benchmarks.f_stress        (from the repository root)
+"""
+
+import numpy as np
+
+from continuum.table import fem_path
+
+
+def main():
+    xs = np.logspace(-4, 3, 43)
+    print("| nu | level | points reached | x reached | cutbacks | max Newton its at a point | failure |")
+    print("|---|---:|---:|---:|---:|---:|---|")
+    for nu in (0.3, 0.45, 0.49, 0.5):
+        for level in (0, 1):
+            rows, failure = fem_path(xs, level, nu=nu)
+            cutbacks = sum(r["cutbacks"] for r in rows)
+            its = max(r["newton_iterations"] for r in rows) if rows else 0
+            reached = rows[-1]["x"] if rows else 0.0
+            reason = "none" if failure is None else f"x={failure['x']:.3g}: {failure['reason'][:80]}"
+            print(f"| {nu} | {level} | {len(rows)}/{len(xs)} | {reached:g} | {cutbacks} | {its} | {reason} |",
+                  flush=True)
+
+
+if __name__ == "__main__":
+    main()
