@@ -18,8 +18,9 @@ import math
 import numba as nb
 import numpy as np
 
-from agents.forces import (K_R, K_RGEL, assemble, assemble_with_lists, build_lists,
-                           lists_still_valid, pack)
+from agents.forces import (K_R, K_RGEL, assemble, assemble_lists_serial, assemble_with_lists,
+                           build_lists, lists_still_valid, pack)
+from agents.forces import PARALLEL_ABOVE
 from agents.mobility import cell_velocities
 
 
@@ -58,6 +59,62 @@ def largest_motion(clen, R, vc, wc, vg):
     return top
 
 
+@nb.njit(cache=True)
+def packed_rate_kernel(y, clen, gwork, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp, mp, lists,
+                ref_cpos, ref_clen, ref_gmob, skin, f, vc, wc, vg, energies):
+    """Rate ``f = dy/dt`` of the packed state ``y = [pos, ori, mobile gel positions]`` in one call.
+
+    ``gwork`` holds every gel particle; its mobile rows are overwritten from ``y``. ``mp`` =
+    [R, eta_ambient, eta, normal_drag_ratio, gel_drag]. ``f`` = [v, omega x n, v_gel]; ``vc``,
+    ``wc``, ``vg`` receive the velocities. The neighbour lists are used as given if they are still
+    valid for y (:func:`agents.forces.lists_still_valid`); returns False without computing anything
+    if they are not (the caller rebuilds them and calls again).
+    """
+    n = clen.shape[0]
+    nmob = mobile.shape[0]
+    pos = np.empty((n, 3))
+    ori = np.empty((n, 3))
+    for i in range(n):
+        for d in range(3):
+            pos[i, d] = y[3 * i + d]
+            ori[i, d] = y[3 * n + 3 * i + d]
+    for p in range(nmob):
+        g = mobile[p]
+        for d in range(3):
+            gwork[g, d] = y[6 * n + 3 * p + d]
+    if not lists_still_valid(pos, clen, gwork, mobile, ref_cpos, ref_clen, ref_gmob, skin):
+        return False
+    fc = np.zeros((n, 3))
+    mc = np.zeros((n, 3))
+    fg = np.zeros_like(gwork)
+    area = np.zeros(n)
+    assemble_lists_serial(pos, ori, clen, gwork, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,
+                          lists[0], lists[1], lists[2], lists[3], lists[4], lists[5], fc, mc, fg,
+                          area, energies)
+    cell_velocities(fc, mc, area, clen, mp[0], mp[1], mp[2], mp[3], vc, wc)
+    for i in range(n):
+        for d in range(3):
+            f[3 * i + d] = vc[i, d]
+        ox, oy, oz = ori[i, 0], ori[i, 1], ori[i, 2]
+        f[3 * n + 3 * i] = wc[i, 1] * oz - wc[i, 2] * oy
+        f[3 * n + 3 * i + 1] = wc[i, 2] * ox - wc[i, 0] * oz
+        f[3 * n + 3 * i + 2] = wc[i, 0] * oy - wc[i, 1] * ox
+    for p in range(nmob):
+        g = mobile[p]
+        for d in range(3):
+            vg[p, d] = fg[g, d] / mp[4]
+            f[6 * n + 3 * p + d] = vg[p, d]
+    return True
+
+
+class _Scene:
+    """The geometric part of :class:`agents.state.Cells` (what the force kernels read)."""
+
+    def __init__(self, pos, ori, length):
+        self.pos, self.ori, self.length = pos, ori, length
+        self.n = pos.shape[0]
+
+
 class Dynamics:
     """Velocities of a scene and its adaptive step.
 
@@ -91,6 +148,8 @@ class Dynamics:
         self._lists = None
         self._ref = None
         self.list_builds = 0
+        p = params
+        self._mp = np.array([p.R, p.eta_ambient, p.eta, p.normal_drag_ratio, p.gel_drag])
 
     def forces(self, cells, gpos, mobile, bonded):
         """Forces, moments, gel forces (rows of all particles), contact areas; energies in self."""
@@ -119,6 +178,52 @@ class Dynamics:
                             self.energies, parallel=self.parallel)
         self.evaluations += 1
         return fc, mc, fg, area
+
+    def _refresh_lists(self, pos, clen, gpos, mobile):
+        self._lists = build_lists(pos, clen, gpos, mobile, self.kp[K_R], self.kp[K_RGEL], self.skin,
+                                  True)
+        self._ref = (pos.copy(), clen.copy(), gpos[mobile], mobile.copy())
+        self.list_builds += 1
+
+    def packed_rate(self, y, clen, gwork, mobile, bonded):
+        """(f, (vc, wc, vg)) of the packed state y (see :func:`packed_rate_kernel`); ``gwork`` holds all
+        gel particles and has its mobile rows overwritten. Falls back to :meth:`velocities` for the
+        all-pairs or threaded kernels."""
+        n = clen.shape[0]
+        nmob = mobile.shape[0]
+        parallel = self.parallel
+        if parallel is None:
+            parallel = n + nmob > PARALLEL_ABOVE
+        if not self.use_lists or parallel:
+            pos = y[:3 * n].reshape(n, 3)
+            ori = y[3 * n:6 * n].reshape(n, 3)
+            if nmob:
+                gwork[mobile] = y[6 * n:].reshape(-1, 3)
+            trial = _Scene(pos, ori, clen)
+            vc, wc, vg = self.velocities(trial, gwork, mobile, bonded)
+            return (np.concatenate([vc.ravel(), np.cross(wc, ori).ravel(), vg.ravel()]),
+                    (vc, wc, vg))
+        p = self.params
+        f = np.empty_like(y)
+        vc = np.empty((n, 3))
+        wc = np.empty((n, 3))
+        vg = np.empty((nmob, 3))
+        start, nbr, k, rest = self.csr
+        ref = self._ref
+        if ref is None or ref[3].shape != mobile.shape or not np.array_equal(ref[3], mobile):
+            self._refresh_lists(y[:3 * n].reshape(n, 3), clen, gwork, mobile)
+            ref = self._ref
+        args = (clen, gwork, mobile, bonded, self.anchor, start, nbr, k, rest, self.kp, self._mp)
+        if not packed_rate_kernel(y, *args, self._lists, ref[0], ref[1], ref[2], self.skin, f, vc, wc, vg,
+                           self.energies):
+            # gwork's mobile rows now hold y's gel positions
+            self._refresh_lists(y[:3 * n].reshape(n, 3), clen, gwork, mobile)
+            ref = self._ref
+            ok = packed_rate_kernel(y, *args, self._lists, ref[0], ref[1], ref[2], self.skin, f, vc, wc,
+                             vg, self.energies)
+            assert ok
+        self.evaluations += 1
+        return f, (vc, wc, vg)
 
     def velocities(self, cells, gpos, mobile, bonded):
         """(vc, wc, vg) with vg the velocities of the mobile gel particles only."""
@@ -235,6 +340,14 @@ class ChebyshevStepper:
         self._v = None
         self._coefficients = {}
         self.last_stages = 0
+        self._gwork = None
+        self._gwork_of = None
+
+    def _chebyshev(self, stages):
+        c = self._coefficients.get(stages)
+        if c is None:
+            c = self._coefficients[stages] = chebyshev_coefficients(stages, self.damping)
+        return c
 
     def _pack(self, cells, gpos, mobile):
         return np.concatenate([cells.pos.ravel(), cells.ori.ravel(), gpos[mobile].ravel()])
@@ -251,9 +364,11 @@ class ChebyshevStepper:
         return trial, g
 
     def _rate(self, y, cells, gpos, mobile, bonded):
-        trial, g = self._unpack(y, cells, gpos, mobile)
-        vc, wc, vg = self.dyn.velocities(trial, g, mobile, bonded)
-        return np.concatenate([vc.ravel(), np.cross(wc, trial.ori).ravel(), vg.ravel()]), (vc, wc, vg)
+        # a private copy of all gel positions whose mobile rows the kernel overwrites from y
+        if self._gwork_of is not gpos:
+            self._gwork = gpos.copy()
+            self._gwork_of = gpos
+        return self.dyn.packed_rate(y, cells.length, self._gwork, mobile, bonded)
 
     def spectral_radius(self, y, f0, cells, gpos, mobile, bonded, iterations=6):
         """Nonlinear power iteration for the largest |eigenvalue| of the Jacobian of f at y (1/h)."""
@@ -296,11 +411,10 @@ class ChebyshevStepper:
         rejected = 0
         while True:
             stages = 1
-            while chebyshev_coefficients(stages, self.damping)[3] < self.safety * self.rho * dt:
+            while self._chebyshev(stages)[3] < self.safety * self.rho * dt:
                 stages += 1
             self.last_stages = stages
-            mu, nu, mut, _ = self._coefficients.setdefault(
-                stages, chebyshev_coefficients(stages, self.damping))
+            mu, nu, mut, _ = self._chebyshev(stages)
             w_prev2 = y0
             w_prev = y0 + mut[1] * dt * f0
             for j in range(2, stages + 1):
