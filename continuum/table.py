@@ -11,8 +11,9 @@ reach are filled from the large-x asymptote f = p_inf x - 2 c x^(1/2) + d (so p 
 F = c x^(1/2) - d), fitted to the last FEM points and labelled ``source=fit``; its error is estimated by
 refitting without the last FEM points.
 
-Under ``mpirun -n K`` the levels are spread over the ranks (each level a serial solve on its own rank);
-rank 0 writes the one CSV, under a temporary name renamed when complete.
+Under ``mpirun -n K`` the x points are cut into K contiguous chunks, one a rank, each solved serially
+(a rank walks the volume from zero to the start of its chunk); rank 0 writes the one CSV, under a
+temporary name renamed when complete.
 """
 
 import csv
@@ -42,8 +43,11 @@ def default_x(x_min=1e-4, x_max=1e3, n=43):
     return np.logspace(np.log10(x_min), np.log10(x_max), n)
 
 
-def fem_path(xs, level, nu=0.5, R_out=None, comm=MPI.COMM_SELF, progress=None):
+def fem_path(xs, level, nu=0.5, R_out=None, comm=MPI.COMM_SELF, progress=None, start=None):
     """Solve along the sorted x values on one level; stop at the first x the FEM cannot reach.
+
+    With ``start``, the volume is first walked (adaptively, recording nothing) to ``start``: this is
+    how a rank takes up a chunk of the table in the middle of the path.
 
     Returns
     -------
@@ -57,6 +61,8 @@ def fem_path(xs, level, nu=0.5, R_out=None, comm=MPI.COMM_SELF, progress=None):
     problem = Blister(level=level, nu=nu, R_out=R_out or DEFAULT_R_OUT, comm=comm)
     rows, failure = [], None
     try:
+        if start is not None:
+            problem.solve_to(float(start))
         for x in np.sort(np.asarray(xs, dtype=float)):
             try:
                 state, events = problem.solve_to(float(x))
@@ -95,26 +101,40 @@ def asymptote(x, fit):
 def build_table(xs, levels=(0, 1), nu=0.5, R_out=None, comm=MPI.COMM_WORLD, show_progress=True):
     """Compute the table rows (on rank 0; None elsewhere) and a summary dict.
 
-    The levels are distributed over the ranks of ``comm``; each level runs serially.
+    Each level's x points are cut into ``comm.size`` contiguous chunks; rank k solves chunk k of every
+    level, serially, walking the volume from zero to the start of its chunk first.
     """
     validate.integer("levels", len(levels), minimum=2)
     xs = np.sort(np.asarray(xs, dtype=float))
-    mine = [lv for i, lv in enumerate(levels) if i % comm.size == comm.rank]
+    chunks = [c for c in np.array_split(xs, comm.size)]
+    mine = chunks[comm.rank]
     progress = None
     if show_progress and comm.rank == 0:
         from tqdm import tqdm
 
-        progress = tqdm(total=len(xs) * len(mine), desc="f-table", unit="pt", file=sys.stderr)
+        progress = tqdm(total=len(mine) * len(levels), desc="f-table", unit="pt", file=sys.stderr)
     t0 = time.perf_counter()
-    results = {lv: fem_path(xs, lv, nu=nu, R_out=R_out, progress=progress) for lv in mine}
+    results = {}
+    for lv in levels:
+        if len(mine):
+            start = None if comm.rank == 0 else float(mine[0])
+            results[lv] = fem_path(mine, lv, nu=nu, R_out=R_out, progress=progress, start=start)
+        else:
+            results[lv] = ([], None)
     if progress is not None:
         progress.close()
     gathered = comm.gather(results, root=0)
     if comm.rank != 0:
         return None, None
     by_level = {}
-    for part in gathered:
-        by_level.update(part)
+    for lv in levels:
+        rows, failure = [], None
+        for part in gathered:  # ranks in order = chunks in order of x
+            part_rows, part_failure = part[lv]
+            if failure is None:
+                rows.extend(part_rows)
+                failure = part_failure
+        by_level[lv] = (rows, failure)
     fine, coarse = max(levels), sorted(levels)[-2]
     rows_f, fail_f = by_level[fine]
     rows_c, fail_c = by_level[coarse]

@@ -133,3 +133,16 @@ def test_f_table_cli_writes_a_small_table(run_cli, tmp_path):
     rows = read_table(out)
     assert len(rows) == 4 and all(r["source"] == "fem" for r in rows)
     assert json.loads(stdout)["fem_points"] == 4
+
+
+@pytest.mark.mpi
+def test_f_table_under_mpirun_2_matches_serial(run_cli, tmp_path):
+    args = ["--x-min", "1e-3", "--x-max", "3", "--n", "6"]
+    code1, _, err1 = run_cli("f-table", "--out", str(tmp_path / "a.csv"), *args)
+    code2, _, err2 = run_cli("f-table", "--out", str(tmp_path / "b.csv"), *args, ranks=2)
+    assert code1 == 0, err1
+    assert code2 == 0, err2
+    a, b = read_table(tmp_path / "a.csv"), read_table(tmp_path / "b.csv")
+    assert [r["x"] for r in a] == [r["x"] for r in b]
+    for ra, rb in zip(a, b):
+        assert abs(float(ra["f"]) - float(rb["f"])) <= 1e-8 * float(ra["f"])
