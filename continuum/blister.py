@@ -83,23 +83,32 @@ class Blister:
         Polynomial degree of the displacement; the pressure field is continuous of degree - 1.
     quadrature_degree : int
         Quadrature degree of the cell integrals.
+    cells_per_quarter, geometry_order : int
+        Mesh family (see :func:`meshes.blister.blister_msh`).
+    pressure : {"continuous", "dg0", "dg1"}
+        Pressure space: continuous P(degree-1) (Taylor-Hood, default, most accurate per dof) or
+        discontinuous P0 / P1. The discontinuous P1 pressure does not show the crack-tip instability
+        of Taylor-Hood on fine meshes (it reaches x = 1000 at 32 cells a quarter) but converges from
+        above, more slowly (docs/energy-function.md).
     comm : MPI communicator
     """
 
     def __init__(self, level=DEFAULT_LEVEL, R_out=DEFAULT_R_OUT, nu=0.5, degree=2,
                  quadrature_degree=4, cells_per_quarter=CELLS_PER_QUARTER, geometry_order=2,
-                 comm=MPI.COMM_WORLD):
+                 pressure="continuous", comm=MPI.COMM_WORLD):
         self.nu = check_nu(nu)
         self.level = validate.integer("level", level, minimum=0)
         self.R_out = validate.positive("R_out", R_out)
         self.comm = comm
+        validate.choice("pressure", pressure, ("continuous", "dg0", "dg1"))
         path = (blister_msh(self.level, self.R_out, cells_per_quarter, geometry_order)
                 if comm.rank == 0 else None)
         path = comm.bcast(str(path) if path is not None else None, root=0)
         self.mesh, _, self.facets = load(path, comm)
         mesh = self.mesh
         P2 = dfx.element(mesh, "Lagrange", degree, shape=(2,))
-        P1 = dfx.element(mesh, "Lagrange", degree - 1)
+        P1 = (dfx.element(mesh, "Lagrange", degree - 1) if pressure == "continuous" else
+              dfx.element(mesh, "DG", int(pressure[-1]), discontinuous=True))
         self.W = dfx.function_space(mesh, dfx.mixed_element([P2, P1]))
         self.w = dolfinx.fem.Function(self.W)
         u, q = ufl.split(self.w)
