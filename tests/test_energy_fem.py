@@ -146,3 +146,17 @@ def test_f_table_under_mpirun_2_matches_serial(run_cli, tmp_path):
     assert [r["x"] for r in a] == [r["x"] for r in b]
     for ra, rb in zip(a, b):
         assert abs(float(ra["f"]) - float(rb["f"])) <= 1e-8 * float(ra["f"])
+
+
+def test_save_fields_writes_paraview_files(run_cli, tmp_path):
+    out = tmp_path / "fields"
+    code, stdout, stderr = run_cli("energy", "--x", "0.5", "--level", "1", "--save-fields", str(out),
+                                   "--json")
+    assert code == 0, stderr
+    pvd = out / "blister.pvd"
+    assert pvd.exists()
+    pieces = list(out.glob("*.vtu"))
+    assert pieces, list(out.iterdir())
+    text = pieces[0].read_text()
+    assert "displacement" in text and "pressure" in text
+    assert json.loads(stdout)["f"] > 0
