@@ -776,12 +776,17 @@ def plot(res, path, *, agarose_law=(parameters.AGAROSE_SLOPE, parameters.AGAROSE
         ax.plot(xdata[sel], np.degrees(d.theta[sel]), "o", ms=4, color=colour, alpha=0.8,
                 label=f"{gr}: measured")
         ax.plot(xdata[sel], np.degrees(res.theta_fit[sel]), "x", ms=4, color=colour, alpha=0.6)
-        V = float(np.median(d.volume[sel]))
-        centre, lo, hi = curve_band(res, grid, V, gr, draws=draws, seed=seed, by=by,
-                                    agarose_law=agarose_law)
-        ax.plot(grid, centre, "-", color=colour,
-                label=f"{gr}: fit at median V = {V / UM3:.3g} µm³ (× = fit at each V)")
-        ax.fill_between(grid, lo, hi, color=colour, alpha=0.2, lw=0)
+        volumes = np.unique(d.volume[sel])
+        if volumes.size > 3:  # many sizes: one curve at the median volume
+            volumes, how = [float(np.median(d.volume[sel]))], "median "
+        else:
+            how = ""
+        for k, V in enumerate(volumes):
+            centre, lo, hi = curve_band(res, grid, V, gr, draws=draws, seed=seed, by=by,
+                                        agarose_law=agarose_law)
+            ax.plot(grid, centre, ("-", "--", ":")[k], color=colour,
+                    label=f"{gr}: fit at {how}V = {V / UM3:.3g} µm³")
+            ax.fill_between(grid, lo, hi, color=colour, alpha=0.25, lw=0)
     ax.set_xscale("log")
     ax.set_xlabel("agarose concentration (%)" if by == "agarose" else "gel shear modulus μ (Pa)")
     ax.set_ylabel("contact angle θ (deg)")
@@ -789,6 +794,7 @@ def plot(res, path, *, agarose_law=(parameters.AGAROSE_SLOPE, parameters.AGAROSE
     fmt = (lambda v: "n.i." if v is None else f"{v:.3g}")
     ax.set_title(f"r_i = {fmt(s['r_i_um'])} µm, Γ = {fmt(s['Gamma_N_per_m'])} N/m; "
                  f"band: {int(LEVEL * 100)} %", fontsize=9)
+    ax.plot([], [], "kx", ms=4, label="fit at each biofilm's own V")
     ax.legend(fontsize=7)
     regimes.save_figure(fig, path)
     plt.close(fig)
@@ -824,15 +830,15 @@ def write_outputs(res, out_dir, summary_dict=None, plot_figure=True, **plot_kwar
         plot(res, files["png"], **plot_kwargs)
     s = dict(summary(res) if summary_dict is None else summary_dict)
     s["files"] = files
-    write_json_atomic(files["json"], _clean(s))
+    write_json_atomic(files["json"], jsonable(s))
     return files
 
 
-def _clean(obj):
+def jsonable(obj):
     if isinstance(obj, dict):
-        return {str(k): _clean(v) for k, v in obj.items()}
+        return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
+        return [jsonable(v) for v in obj]
     if isinstance(obj, (np.floating, float)):
         v = float(obj)
         return v if math.isfinite(v) else None
