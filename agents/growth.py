@@ -15,10 +15,15 @@ import numpy as np
 from agents.state import Cells
 
 
-def grow(cells, R, dt):
-    """Grow every cell for ``dt`` in place, exactly: l -> (l + 4R/3) exp(g dt) - 4R/3."""
+def grown_lengths(cells, R, dt):
+    """The cylinder lengths after growing for ``dt``: l -> (l + 4R/3) exp(g dt) - 4R/3."""
     cap = 4.0 * R / 3.0
-    cells.length[:] = (cells.length + cap) * np.exp(cells.rate * dt) - cap
+    return (cells.length + cap) * np.exp(cells.rate * dt) - cap
+
+
+def grow(cells, R, dt):
+    """Grow every cell for ``dt`` in place, exactly (:func:`grown_lengths`)."""
+    cells.length[:] = grown_lengths(cells, R, dt)
 
 
 def draw_rate(rng, params, size):

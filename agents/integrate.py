@@ -342,6 +342,8 @@ class ChebyshevStepper:
         self.last_stages = 0
         self._gwork = None
         self._gwork_of = None
+        self._fsal = None
+        self.reused = 0
 
     def _chebyshev(self, stages):
         c = self._coefficients.get(stages)
@@ -393,12 +395,28 @@ class ChebyshevStepper:
                 break
         return rho
 
-    def step(self, cells, gpos, mobile, bonded, dt_hint, structure_changed=False):
-        """One accepted step; returns (pos, ori, gpos, dt_taken, dt_next, rejected_count)."""
+    def step(self, cells, gpos, mobile, bonded, dt_hint, structure_changed=False, lengths_after=None):
+        """One accepted step; returns (pos, ori, gpos, dt_taken, dt_next, rejected_count).
+
+        ``lengths_after(dt)``, if given, returns the cylinder lengths the caller will have after
+        growing for dt. The error estimate then evaluates the rate at the end state with those
+        lengths and the renormalised orientations, which is exactly the start state of the next step
+        if nothing else changes (no division, debonding or release of gel): that rate is reused as
+        the next step's f(y0) (first same as last). The reuse is checked bit for bit against the
+        state, lengths, mobile set and bonds, so it never changes a result.
+        """
         p = self.dyn.params
         limit = p.max_step_fraction * p.R
         y0 = self._pack(cells, gpos, mobile)
-        f0, k0 = self._rate(y0, cells, gpos, mobile, bonded)
+        cached = self._fsal
+        self._fsal = None
+        if (cached is not None and cached[0].shape == y0.shape and np.array_equal(cached[0], y0)
+                and np.array_equal(cached[1], cells.length) and cached[2].shape == mobile.shape
+                and np.array_equal(cached[2], mobile) and np.array_equal(cached[3], bonded)):
+            f0, k0 = cached[4], cached[5]
+            self.reused += 1
+        else:
+            f0, k0 = self._rate(y0, cells, gpos, mobile, bonded)
         if structure_changed or self.rho is None or self.since_rho >= self.rho_every:
             self.rho = self.spectral_radius(y0, f0, cells, gpos, mobile, bonded)
             self.since_rho = 0
@@ -436,8 +454,18 @@ class ChebyshevStepper:
                 err = 0.0
                 break
             if np.all(np.isfinite(y1)) and moved <= 2.0 * limit:
-                # error estimate of the first-order step, as for Heun-Euler: dt |f(y1) - f(y0)| / 2
-                _, k1 = self._rate(y1, cells, gpos, mobile, bonded)
+                # error estimate of the first-order step, as for Heun-Euler: dt |f(y1) - f(y0)| / 2,
+                # at the end state as the next step starts from it (grown, unit orientations)
+                n = cells.n
+                y1n = y1.copy()
+                ori1 = y1[3 * n:6 * n].reshape(n, 3)
+                y1n[3 * n:6 * n] = (ori1 / np.linalg.norm(ori1, axis=1)[:, None]).ravel()
+                if lengths_after is not None:
+                    end = type(cells)(cells.pos, cells.ori, lengths_after(dt), cells.birth_length,
+                                      cells.rate, cells.generation)
+                    f1, k1 = self._rate(y1n, end, gpos, mobile, bonded)
+                else:
+                    f1, k1 = self._rate(y1n, cells, gpos, mobile, bonded)
                 err = 0.5 * dt * largest_motion(cells.length, p.R, k1[0] - k0[0], k1[1] - k0[1],
                                                 k1[2] - k0[2])
                 if err <= p.tolerance or dt <= p.dt_min:
@@ -450,8 +478,14 @@ class ChebyshevStepper:
         if self.displacement_rule == "actual" and moved > 0.0:
             grow = min(grow, 0.9 * limit / moved)
         dt_next = max(min(p.dt_max, grow * dt), p.dt_min)
-        trial, g = self._unpack(y1, cells, gpos, mobile)
-        ori = trial.ori / np.linalg.norm(trial.ori, axis=1)[:, None]
+        if self.error_control:
+            trial, g = self._unpack(y1n, cells, gpos, mobile)
+            ori = trial.ori.copy()
+            if lengths_after is not None:
+                self._fsal = (y1n, end.length, mobile.copy(), bonded.copy(), f1, k1)
+        else:
+            trial, g = self._unpack(y1, cells, gpos, mobile)
+            ori = trial.ori / np.linalg.norm(trial.ori, axis=1)[:, None]
         return trial.pos.copy(), ori, g, dt, dt_next, rejected
 
     @staticmethod

@@ -16,7 +16,7 @@ from numpy.random import PCG64, Generator
 
 from agents import io
 from agents.gel import GelLattice, build_gel, near_cells
-from agents.growth import divide, draw_rate, grow, ready_to_divide
+from agents.growth import divide, draw_rate, grow, grown_lengths, ready_to_divide
 from agents.integrate import ChebyshevStepper, Dynamics
 from agents.observables import measure
 from agents.params import AgentParams
@@ -134,7 +134,8 @@ class Simulation:
         gpos, bonded = self._gel_arrays()
         if p.integrator == "rkc":
             pos, ori, gnew, dt, dt_next, rejected = self.stepper.step(
-                self.cells, gpos, mobile, bonded, self.clock.dt, self._structure_changed)
+                self.cells, gpos, mobile, bonded, self.clock.dt, self._structure_changed,
+                lengths_after=lambda h: grown_lengths(self.cells, p.R, h))
             self.clock.rejected += rejected
             self._structure_changed = False
         else:

@@ -6,7 +6,7 @@ system, trajectories with different steps separate after a few divisions, so the
 the observables, and several seeds give the seed-to-seed spread they must be compared with.
 
     /usr/bin/python3 benchmarks/agents_tolerance.py [--generations 7] [--tolerances 0.2,0.1,0.05,0.02,0.01]
-                                                    [--seeds 1,2] [--json f]
+                                                    [--seeds 1,2] [--step-fractions 0.05,0.1] [--json f]
 """
 
 import argparse
@@ -28,21 +28,32 @@ def main(argv=None):
     ap.add_argument("--seeds", default="1,2")
     ap.add_argument("--freeze", type=float, default=None,
                     help="override gel_freeze_distance (0: every gel particle mobile)")
+    ap.add_argument("--step-fractions", default=None,
+                    help="comma list of max_step_fraction values (displacement rule, units of R) "
+                         "to run at every tolerance; default: the parameter's default only")
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
     rows = []
     for seed in [int(s) for s in args.seeds.split(",")]:
-        for tol in [float(t) for t in args.tolerances.split(",")]:
+        fractions = ([None] if args.step_fractions is None
+                     else [float(f) for f in args.step_fractions.split(",")])
+        for tol, frac in [(float(t), f) for t in args.tolerances.split(",") for f in fractions]:
             kw = {"tolerance": tol}
+            if frac is not None:
+                kw["max_step_fraction"] = frac
             if args.freeze is not None:
                 kw["gel_freeze_distance"] = args.freeze
             sim = Simulation(AgentParams(**kw), generations=args.generations, seed=seed)
             start = time.perf_counter()
             s = sim.run()
-            row = {"seed": seed, "tolerance_um": tol, "seconds": time.perf_counter() - start,
+            row = {"seed": seed, "tolerance_um": tol,
+                   "max_step_fraction": sim.params.max_step_fraction,
+                   "seconds": time.perf_counter() - start,
                    "steps": s["steps"], "force_evaluations": sim.dynamics.evaluations,
                    "r_b_um": s["r_b_um"], "height_um": s["height_um"], "theta_deg": s["theta_deg"],
-                   "max_overlap_over_R": s["max_overlap_over_R"], "cells": s["cells"]}
+                   "max_overlap_over_R": s["max_overlap_over_R"],
+                   "nematic_order": s["nematic_order"], "vertical_fraction": s["vertical_fraction"],
+                   "cells": s["cells"]}
             rows.append(row)
             print(json.dumps(row), flush=True)
     if args.json:

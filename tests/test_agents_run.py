@@ -137,3 +137,28 @@ def test_frozen_far_gel_changes_nothing_near_the_cells():
     # the adaptive steps differ (far particles move in one run only), so agreement is to the
     # tolerance of the step control, not to the last bit
     assert diff < 0.02 * AgentParams().R
+
+
+def test_reused_last_stage_rate_equals_a_fresh_evaluation():
+    # the error estimate's rate at the end state is reused as the next step's f(y0); it must be the
+    # very bits a fresh evaluation of the next start state gives
+    sim = Simulation(AgentParams(gel=True), generations=4, seed=3)
+    checked = 0
+    for _ in range(300):
+        sim.step()
+        cached = sim.stepper._fsal
+        if cached is None:
+            continue
+        mobile = sim._mobile()
+        gpos, bonded = sim._gel_arrays()
+        y0 = sim.stepper._pack(sim.cells, gpos, mobile)
+        if not (np.array_equal(cached[0], y0) and np.array_equal(cached[1], sim.cells.length)
+                and np.array_equal(cached[2], mobile) and np.array_equal(cached[3], bonded)):
+            continue
+        f, k = sim.dynamics.packed_rate(y0, sim.cells.length, gpos.copy(), mobile, bonded)
+        np.testing.assert_array_equal(f, cached[4])
+        for a, b in zip(k, cached[5]):
+            np.testing.assert_array_equal(a, b)
+        checked += 1
+    assert checked > 200
+    assert sim.stepper.reused > 200
