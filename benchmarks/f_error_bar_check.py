@@ -31,13 +31,13 @@ def path(cells):
 def main():
     table = load_default()
     coarse, fine = path(16), path(32)
-    print("| x | table f | table err_f / f | P2/P1disc extrapolated | (table - reference) / f |")
-    print("|---|---:|---:|---:|---:|")
+    print("| x | table f/x^2 | table err_f / f | P2/P1disc 16 | 32 | extrapolated | table - reference |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
     for x in XS:
         reference = fine[x] - (coarse[x] - fine[x]) / (2**ORDER - 1)
         f = float(table.f(x))
-        print(f"| {x:g} | {f:.7g} | {float(table.err_f(x)) / f:.2e} | {reference:.7g} | "
-              f"{(f - reference) / f:+.2e} |")
+        print(f"| {x:g} | {f / x**2:.7f} | {float(table.err_f(x)) / f:.2e} | {coarse[x] / x**2:.7f} | "
+              f"{fine[x] / x**2:.7f} | {reference / x**2:.7f} | {(f - reference) / f:+.1e} |")
 
 
 if __name__ == "__main__":
