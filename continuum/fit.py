@@ -597,7 +597,8 @@ def fit(data, *, g=parameters.G_SEED, fixed_eta=None, sigma_deg=SIGMA_DEG,
         method = f"bootstrap (residual resampling, {bootstrap} refits, seed {seed}, percentile)"
         width_ok = (hi_b - lo_b) / 2 < MAX_LOG_HALF_WIDTH
     else:
-        lower, upper = np.exp(p - quantile * sd), np.exp(p + quantile * sd)
+        with np.errstate(over="ignore"):
+            lower, upper = np.exp(p - quantile * sd), np.exp(p + quantile * sd)
         method = ("Wald, s^2 (J^T J)^-1 in log-parameters, "
                   + ("known sigma, normal quantile" if absolute_sigma
                      else f"scale from residuals, t quantile ({dof} dof)"))
