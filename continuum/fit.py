@@ -51,7 +51,6 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import stats
 from scipy.optimize import least_squares
-from scipy.stats import qmc
 
 from biofilm import validate
 from continuum import parameters, regimes
@@ -425,8 +424,10 @@ def _starts(problem, n_starts, rng):
     if n_starts <= 1:
         return starts
     d = len(problem.names)
-    sample = qmc.LatinHypercube(d=d, seed=rng).random(max(SCREEN_POINTS, 4 * n_starts))
-    pts = qmc.scale(sample, problem.lower, problem.upper)
+    m = max(SCREEN_POINTS, 4 * n_starts)
+    # Latin hypercube: one point per stratum and dimension, strata shuffled per dimension
+    sample = (np.array([rng.permutation(m) for _ in range(d)]).T + rng.random((m, d))) / m
+    pts = problem.lower + sample * (problem.upper - problem.lower)
     costs = np.array([np.sum(problem.residuals(pt) ** 2) for pt in pts])
     for k in np.argsort(costs)[: n_starts - 1]:
         starts.append(pts[k])
@@ -705,8 +706,9 @@ def _regime_notes(res):
     for gr in pr.data.groups:
         sel = pr.data.group == gr
         if gr not in pr.fixed_eta and np.all(reg[sel] == regimes.FRICTION_LIMITED):
-            notes.append(f"group {gr}: every biofilm is friction-limited; there only eta g / mu "
-                         "(i.e. H/M / r_i) enters, Gamma and r_i drop out")
+            notes.append(f"group {gr}: every biofilm is friction-limited, where eq. (16) holds: "
+                         "only H/M = pi eta g r_i / (6 mu) enters, and with V / r_i^3 and r_b / r_i "
+                         "r_i cancels, so only eta (given g) is constrained, not Gamma or r_i")
     return notes
 
 
