@@ -81,22 +81,14 @@ def moment_about_centre(s, nx, ny, nz, fx, fy, fz):
 
 
 @nb.njit(cache=True)
-def cell_cell_contact(ci, ni, li, cj, nj, lj, R, E0, Ec, d_core):
-    """Force and moment on cell i from cell j, eqs. (1) and (2); cell j gets the opposite force.
-
-    Parameters
-    ----------
-    ci, cj : array (3,)
-        Cell centres.
-    ni, nj : array (3,)
-        Unit orientations.
-    li, lj : float
-        Lengths of the cylindrical parts.
+def cell_cell_pair(ci, ni, li, cj, nj, lj, R, E0, Ec, d_core):
+    """Force on cell i from cell j (eq. 1) and the contact arclengths on both cells.
 
     Returns
     -------
-    fx, fy, fz, mx, my, mz, energy, delta : float
-        Force and moment about the centre of cell i, pair energy and overlap ``2R - |d|``.
+    fx, fy, fz, s, t, energy, delta : float
+        Force on i (j gets the opposite), arclengths ``s`` on i and ``t`` on j of the contact points
+        (moments ``s n_i x F`` and ``t n_j x (-F)``, eq. 2), pair energy and overlap ``2R - |d|``.
     """
     s, t = segment_segment(ci[0], ci[1], ci[2], ni[0], ni[1], ni[2], 0.5 * li,
                            cj[0], cj[1], cj[2], nj[0], nj[1], nj[2], 0.5 * lj)
@@ -106,7 +98,7 @@ def cell_cell_contact(ci, ni, li, cj, nj, lj, R, E0, Ec, d_core):
     dist = math.sqrt(dx * dx + dy * dy + dz * dz)
     delta = 2.0 * R - dist
     if delta <= 0.0 or dist == 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, delta
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, delta
     mag = hertz_two_layer_force(delta, R, E0, Ec, d_core)
     sin2 = 1.0 - (ni[0] * nj[0] + ni[1] * nj[1] + ni[2] * nj[2]) ** 2
     if sin2 < NEARLY_PARALLEL:
@@ -135,8 +127,30 @@ def cell_cell_contact(ci, ni, li, cj, nj, lj, R, E0, Ec, d_core):
     fx = mag * dx / dist
     fy = mag * dy / dist
     fz = mag * dz / dist
+    return fx, fy, fz, s, t, hertz_two_layer_energy(delta, R, E0, Ec, d_core), delta
+
+
+@nb.njit(cache=True)
+def cell_cell_contact(ci, ni, li, cj, nj, lj, R, E0, Ec, d_core):
+    """Force and moment on cell i from cell j, eqs. (1) and (2); cell j gets the opposite force.
+
+    Parameters
+    ----------
+    ci, cj : array (3,)
+        Cell centres.
+    ni, nj : array (3,)
+        Unit orientations.
+    li, lj : float
+        Lengths of the cylindrical parts.
+
+    Returns
+    -------
+    fx, fy, fz, mx, my, mz, energy, delta : float
+        Force and moment about the centre of cell i, pair energy and overlap ``2R - |d|``.
+    """
+    fx, fy, fz, s, t, energy, delta = cell_cell_pair(ci, ni, li, cj, nj, lj, R, E0, Ec, d_core)
     mx, my, mz = moment_about_centre(s, ni[0], ni[1], ni[2], fx, fy, fz)
-    return fx, fy, fz, mx, my, mz, hertz_two_layer_energy(delta, R, E0, Ec, d_core), delta
+    return fx, fy, fz, mx, my, mz, energy, delta
 
 
 @nb.njit(cache=True)

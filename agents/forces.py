@@ -13,7 +13,7 @@ import types
 import numba as nb
 import numpy as np
 
-from agents.contacts import cell_cell_contact, cell_gel_contact
+from agents.contacts import cell_cell_pair, cell_gel_contact, moment_about_centre
 from agents.neighbours import bin_coords, build_cell_list
 from agents.substrate import cell_glass_contact, gel_glass_bond, gel_glass_repulsion
 
@@ -84,7 +84,7 @@ def _sort_rows(start, nbr):
 def build_lists(cpos, clen, gpos, mobile, R, R_gel, skin, use_lists):
     """Neighbour (Verlet) lists in CSR form, each row sorted ascending.
 
-    ``cc``: for each cell the cells j != i with centre distance < ``(l_i + l_j)/2 + 2R + skin``;
+    ``cc``: for each cell the cells j != i (``cc_mirror``: the slot of the reverse pair) with centre distance < ``(l_i + l_j)/2 + 2R + skin``;
     ``cg``: for each cell the gel particles (all of them, mobile or not) with centre distance
     < ``l_i/2 + R + R_gel + skin``; ``gc``: for each mobile particle (index into ``mobile``) the cells
     that list it in ``cg``. ``use_lists=False`` lists all pairs (the O(N^2) reference). The kernel
@@ -98,8 +98,9 @@ def build_lists(cpos, clen, gpos, mobile, R, R_gel, skin, use_lists):
     cc_start = np.zeros(n + 1, dtype=np.int64)
     cg_start = np.zeros(n + 1, dtype=np.int64)
     if n == 0:
-        return (cc_start, np.zeros(0, dtype=np.int64), cg_start, np.zeros(0, dtype=np.int64),
-                np.zeros(nmob + 1, dtype=np.int64), np.zeros(0, dtype=np.int64))
+        return (cc_start, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), cg_start,
+                np.zeros(0, dtype=np.int64), np.zeros(nmob + 1, dtype=np.int64),
+                np.zeros(0, dtype=np.int64))
     origin, h, shape = grid_for(cpos, clen, R, R_gel, False)
     h += skin
     cstart, corder = build_cell_list(cpos, origin, h, shape)
@@ -178,6 +179,20 @@ def build_lists(cpos, clen, gpos, mobile, R, R_gel, skin, use_lists):
                 cg_start[i + 1] = count_cg
     _sort_rows(cc_start, cc_nbr)
     _sort_rows(cg_start, cg_nbr)
+    # cc is symmetric (the range test is): mirror[q] is the slot of (j, i) in row j for (i, j) at q
+    cc_mirror = np.empty(cc_nbr.shape[0], dtype=np.int64)
+    for i in range(n):
+        for q in range(cc_start[i], cc_start[i + 1]):
+            j = cc_nbr[q]
+            lo = cc_start[j]
+            hi = cc_start[j + 1]
+            while hi - lo > 1:
+                mid = (lo + hi) // 2
+                if cc_nbr[mid] <= i:
+                    lo = mid
+                else:
+                    hi = mid
+            cc_mirror[q] = lo
     # transpose cg onto the mobile particles; cells are visited in ascending order, so rows come
     # out sorted
     slot = -np.ones(m, dtype=np.int64)
@@ -198,7 +213,7 @@ def build_lists(cpos, clen, gpos, mobile, R, R_gel, skin, use_lists):
             if p >= 0:
                 gc_nbr[fill[p]] = i
                 fill[p] += 1
-    return cc_start, cc_nbr, cg_start, cg_nbr, gc_start, gc_nbr
+    return cc_start, cc_nbr, cc_mirror, cg_start, cg_nbr, gc_start, gc_nbr
 
 
 @nb.njit(cache=True)
@@ -229,7 +244,8 @@ def lists_still_valid(cpos, clen, gpos, mobile, ref_cpos, ref_clen, ref_gmob, sk
 
 
 def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,
-                    cc_start, cc_nbr, cg_start, cg_nbr, gc_start, gc_nbr, fc, mc, fg, area, energies):
+                    cc_start, cc_nbr, cc_mirror, cg_start, cg_nbr, gc_start, gc_nbr, fc, mc, fg, area,
+                    energies):
     """Forces ``fc`` and moments ``mc`` on cells, forces ``fg`` on mobile gel particles, glass contact
     areas ``area`` of cells, and the energies [cell-cell, cell-gel, cell-glass, springs, gel-glass].
 
@@ -254,6 +270,41 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
     e_cc = np.zeros(n)
     e_cg = np.zeros(n)
     e_glass = np.zeros(n)
+    # each cell-cell pair once (i < j, in i's row): force on i, moments on i and j, energy; a pair
+    # out of range stores zeros. Then every row gathers its pairs in ascending j, so each iteration
+    # of either loop writes only its own slots (bits independent of the thread count).
+    pair = np.empty((cc_nbr.shape[0], 10))
+    for i in nb.prange(n):
+        ci = cpos[i]
+        ni = cori[i]
+        li = clen[i]
+        for q in range(cc_start[i], cc_start[i + 1]):
+            j = cc_nbr[q]
+            if j < i:
+                continue
+            reach = 0.5 * (li + clen[j]) + 2.0 * R
+            dx = ci[0] - cpos[j, 0]
+            dy = ci[1] - cpos[j, 1]
+            dz = ci[2] - cpos[j, 2]
+            if dx * dx + dy * dy + dz * dz >= reach * reach:
+                for a in range(10):
+                    pair[q, a] = 0.0
+                continue
+            nj = cori[j]
+            fx, fy, fz, s, t, energy, delta = cell_cell_pair(ci, ni, li, cpos[j], nj, clen[j], R,
+                                                             E0, Ec, d_core)
+            mx, my, mz = moment_about_centre(s, ni[0], ni[1], ni[2], fx, fy, fz)
+            ux, uy, uz = moment_about_centre(t, nj[0], nj[1], nj[2], -fx, -fy, -fz)
+            pair[q, 0] = fx
+            pair[q, 1] = fy
+            pair[q, 2] = fz
+            pair[q, 3] = mx
+            pair[q, 4] = my
+            pair[q, 5] = mz
+            pair[q, 6] = ux
+            pair[q, 7] = uy
+            pair[q, 8] = uz
+            pair[q, 9] = energy
     for i in nb.prange(n):
         ci = cpos[i]
         ni = cori[i]
@@ -267,21 +318,23 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
         ecc = 0.0
         ecg = 0.0
         for q in range(cc_start[i], cc_start[i + 1]):
-            j = cc_nbr[q]
-            reach = 0.5 * (li + clen[j]) + 2.0 * R
-            dx = ci[0] - cpos[j, 0]
-            dy = ci[1] - cpos[j, 1]
-            dz = ci[2] - cpos[j, 2]
-            if dx * dx + dy * dy + dz * dz >= reach * reach:
-                continue
-            r = cell_cell_contact(ci, ni, li, cpos[j], cori[j], clen[j], R, E0, Ec, d_core)
-            fx += r[0]
-            fy += r[1]
-            fz += r[2]
-            mx += r[3]
-            my += r[4]
-            mz += r[5]
-            ecc += 0.5 * r[6]
+            if cc_nbr[q] > i:
+                fx += pair[q, 0]
+                fy += pair[q, 1]
+                fz += pair[q, 2]
+                mx += pair[q, 3]
+                my += pair[q, 4]
+                mz += pair[q, 5]
+                ecc += 0.5 * pair[q, 9]
+            else:
+                r = cc_mirror[q]
+                fx -= pair[r, 0]
+                fy -= pair[r, 1]
+                fz -= pair[r, 2]
+                mx += pair[r, 6]
+                my += pair[r, 7]
+                mz += pair[r, 8]
+                ecc += 0.5 * pair[r, 9]
         for q in range(cg_start[i], cg_start[i + 1]):
             g = cg_nbr[q]
             reach = 0.5 * li + R + R_gel

@@ -89,8 +89,8 @@ def packed_rate_kernel(y, clen, gwork, mobile, bonded, anchor, gstart, gnbr, gk,
     fg = np.zeros_like(gwork)
     area = np.zeros(n)
     assemble_lists_serial(pos, ori, clen, gwork, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,
-                          lists[0], lists[1], lists[2], lists[3], lists[4], lists[5], fc, mc, fg,
-                          area, energies)
+                          lists[0], lists[1], lists[2], lists[3], lists[4], lists[5], lists[6],
+                          fc, mc, fg, area, energies)
     cell_velocities(fc, mc, area, clen, mp[0], mp[1], mp[2], mp[3], vc, wc)
     for i in range(n):
         for d in range(3):

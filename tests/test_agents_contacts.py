@@ -355,3 +355,36 @@ def test_verlet_lists_reused_across_moves_give_bit_identical_forces():
             np.testing.assert_array_equal(a, b)
         checked += 1
     assert checked >= 3
+
+
+def test_pairs_evaluated_once_give_both_cells_their_moments():
+    # the kernel evaluates each cell-cell pair once and gives j the opposite force at its own contact
+    # point; compare with evaluating every pair from both sides
+    rng = np.random.default_rng(14)
+    kp = pack(P, 1000.0)
+    cpos, cori, clen = _random_gel_scene(rng, 80, 1)[:3]
+    gpos = np.zeros((0, 3))
+    fc, mc = np.zeros_like(cpos), np.zeros_like(cpos)
+    fg, area, en = np.zeros_like(gpos), np.zeros(len(cpos)), np.zeros(5)
+    assemble(cpos, cori, clen, gpos, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.bool_),
+             gpos, np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0),
+             kp, True, fc, mc, fg, area, en)
+    from agents.substrate import cell_glass_contact
+
+    f_ref, m_ref = np.zeros_like(cpos), np.zeros_like(cpos)
+    contacts = 0
+    for i in range(len(cpos)):
+        w = cell_glass_contact(cpos[i], cori[i], clen[i], R, E0, EC, DC, P.sigma0)
+        f_ref[i, 2] += w[0]
+        m_ref[i] += w[1:4]
+        for j in range(len(cpos)):
+            if j != i:
+                r = cell_cell_contact(cpos[i], cori[i], clen[i], cpos[j], cori[j], clen[j], R, E0,
+                                      EC, DC)
+                f_ref[i] += r[:3]
+                m_ref[i] += r[3:6]
+                contacts += r[7] > 0
+    assert contacts > 20
+    scale = np.abs(f_ref).max()
+    np.testing.assert_allclose(fc, f_ref, rtol=0, atol=1e-9 * scale)
+    np.testing.assert_allclose(mc, m_ref, rtol=0, atol=1e-9 * scale * 5)
