@@ -705,6 +705,9 @@ def _regime_notes(res):
                      "pinned start r_b = r_i, so it is not constrained")
     for gr in pr.data.groups:
         sel = pr.data.group == gr
+        if gr not in pr.fixed_eta and np.all(reg[sel] == regimes.CAVITATION):
+            notes.append(f"group {gr}: every biofilm is pinned (cavitation), where friction does "
+                         "not act: its eta is not constrained")
         if gr not in pr.fixed_eta and np.all(reg[sel] == regimes.FRICTION_LIMITED):
             notes.append(f"group {gr}: every biofilm is friction-limited, where eq. (16) holds: "
                          "only H/M = pi eta g r_i / (6 mu) enters, and with V / r_i^3 and r_b / r_i "
