@@ -190,3 +190,17 @@ def test_cli_unknown_group_is_an_error(tmp_path, run_cli):
     out = tmp_path / "out"
     code, _, stderr = run_cli("fit", data, "--groups", "nosuch:0", "--out", str(out))
     assert code == 2 and "nosuch" in stderr and not out.exists()
+
+
+def test_modulus_input_and_outputs(tmp_path):
+    """mu instead of agarose: fit, then the three files (figure on a modulus axis)."""
+    src = synthetic(2.0, 5)
+    data = fit.make_dataset(np.degrees(src.theta), src.volume, mu=src.mu, group=src.group)
+    res = fit.fit(data, fixed_eta={"mutant": 0.0}, n_starts=1)
+    np.testing.assert_allclose(res.p, fit.fit(src, fixed_eta={"mutant": 0.0}, n_starts=1).p,
+                               rtol=1e-8)
+    files = fit.write_outputs(res, str(tmp_path / "o"), draws=10)
+    assert all(os.path.getsize(p) > 0 for p in files.values())
+    assert not [f for f in os.listdir(tmp_path / "o") if f.startswith(".tmp-")]
+    saved = json.loads(open(files["json"]).read())
+    assert saved["identifiable"]["r_i_um"] is True and saved["n_biofilms"] == 36
