@@ -13,6 +13,8 @@ or compile Numba kernels. Conventions shared by every subcommand:
 * ``--json`` prints exactly one JSON object on stdout; logs and progress go to stderr;
 * bad input prints one line ``error: <message>`` on stderr and exits with status 2, writing nothing
   (the API raises ``ValueError`` with the same message);
+* a solver failure that survives its own recovery (cutback) prints ``error: solver failed: ...``
+  with the failing step and residual history on stderr and exits with status 3;
 * under ``mpirun`` only rank 0 prints.
 """
 
@@ -123,6 +125,15 @@ def main(argv=None):
     except KeyboardInterrupt:
         sys.stderr.write("interrupted\n")
         return 130
+    except RuntimeError as exc:
+        if not hasattr(exc, "history"):
+            raise
+        # A solver failure that survived cutback (e.g. continuum.blister.ConvergenceError): the
+        # reason, the failing step and the residual history, and exit status 3 (not bad input).
+        sys.stderr.write(f"error: solver failed: {exc}\n")
+        sys.stderr.write(json.dumps({"step": getattr(exc, "step", None),
+                                     "history": _jsonable(exc.history)}) + "\n")
+        return 3
     if _mpi_rank() == 0 and result is not None:
         result = _jsonable(result)
         if args.json:

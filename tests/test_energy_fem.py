@@ -160,3 +160,15 @@ def test_save_fields_writes_paraview_files(run_cli, tmp_path):
     text = pieces[0].read_text()
     assert "displacement" in text and "pressure" in text
     assert json.loads(stdout)["f"] > 0
+
+
+def test_solver_failure_is_reported_not_returned():
+    from continuum.blister import ConvergenceError
+
+    problem = Blister(level=0)
+    # one Newton solve from the undeformed gel straight to x = 1000, no cutback allowed: must fail
+    with pytest.raises(ConvergenceError) as info:
+        problem.solve_to(1000.0, max_cutbacks=0)
+    assert str(info.value).startswith("no convergence from V=0")
+    assert info.value.step is not None and len(info.value.step) == 2
+    assert problem.V == 0.0  # the failed step was undone, nothing half-converged is kept
