@@ -68,7 +68,9 @@ def main(argv=None):
     with open(os.path.join(args.out_dir, "ode_convergence.csv"), "w") as fh:
         fh.write("H,M,method,setting,rel_error,seconds,rhs_evaluations\n")
         for r in rows:
-            fh.write(",".join(map(repr, r[:2])) + f",{r[2]},{r[3]!r},{r[4]!r},{r[5]!r},{r[6]}\n")
+            # float(): under numpy 2 the repr of a numpy scalar is 'np.float64(...)'
+            cells = [repr(float(v)) if isinstance(v, (float, np.floating)) else str(v) for v in r]
+            fh.write(",".join(cells) + "\n")
 
     import matplotlib
 

@@ -114,8 +114,9 @@ def good_csv(tmp_path, radius=False):
     lines = ["# synthetic", "agarose_percent,volume_um3,theta_deg,r_b_um,group"]
     rb = data.r_b if not radius else synthetic(2.0, 3, radius=True, sigma_radius_rel=0.05).r_b
     for i in range(data.n):
-        r = f"{rb[i] * 1e6!r}" if radius and i % 2 else ""
-        lines.append(f"{data.agarose_percent[i]!r},{data.volume[i] * 1e18!r},"
+        # float(): under numpy 2 the repr of a numpy scalar is 'np.float64(...)'
+        r = f"{float(rb[i]) * 1e6!r}" if radius and i % 2 else ""
+        lines.append(f"{float(data.agarose_percent[i])!r},{float(data.volume[i]) * 1e18!r},"
                      f"{math.degrees(data.theta[i])!r},{r},{data.group[i]}")
     return write(tmp_path, "\n".join(lines) + "\n")
 
@@ -197,8 +198,9 @@ def test_modulus_input_and_outputs(tmp_path):
     src = synthetic(2.0, 5)
     data = fit.make_dataset(np.degrees(src.theta), src.volume, mu=src.mu, group=src.group)
     res = fit.fit(data, fixed_eta={"mutant": 0.0}, n_starts=1)
+    # same data by another route: equal to the optimiser's tolerance (1.2e-8 seen on Debian 13)
     np.testing.assert_allclose(res.p, fit.fit(src, fixed_eta={"mutant": 0.0}, n_starts=1).p,
-                               rtol=1e-8)
+                               rtol=1e-6)
     files = fit.write_outputs(res, str(tmp_path / "o"), draws=10)
     assert all(os.path.getsize(p) > 0 for p in files.values())
     assert not [f for f in os.listdir(tmp_path / "o") if f.startswith(".tmp-")]
