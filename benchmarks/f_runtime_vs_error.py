@@ -14,19 +14,23 @@ import numpy as np
 
 from continuum.blister import Blister, ConvergenceError
 
-SETTINGS = [  # (label, cells along the quarter, geometry order)
-    ("isoparametric P2, 4 cells/quarter (level 0)", 4, 2),
-    ("isoparametric P2, 6 cells/quarter", 6, 2),
-    ("isoparametric P2, 8 cells/quarter (level 1, default)", 8, 2),
-    ("straight P2, 8 cells/quarter", 8, 1),
-    ("straight P2, 16 cells/quarter", 16, 1),
+SETTINGS = [  # (label, cells along the quarter, geometry order, pressure space)
+    ("Taylor-Hood, isoparametric, 4 cells/quarter (level 0)", 4, 2, "continuous"),
+    ("Taylor-Hood, isoparametric, 6 cells/quarter", 6, 2, "continuous"),
+    ("Taylor-Hood, isoparametric, 8 cells/quarter (level 1, default)", 8, 2, "continuous"),
+    ("Taylor-Hood, isoparametric, 16 cells/quarter (level 2)", 16, 2, "continuous"),
+    ("Taylor-Hood, straight cells, 8 cells/quarter", 8, 1, "continuous"),
+    ("Taylor-Hood, straight cells, 16 cells/quarter", 16, 1, "continuous"),
+    ("P2/P1disc, isoparametric, 16 cells/quarter", 16, 2, "dg1"),
+    ("P2/P1disc, isoparametric, 32 cells/quarter", 32, 2, "dg1"),
+    ("P2/P0, isoparametric, 16 cells/quarter", 16, 2, "dg0"),
 ]
 
 
-def measure(n, order, xs):
+def measure(n, order, pressure, xs):
     """Time one path; return (seconds, error at 1e-4, largest x reached, dofs)."""
     t0 = time.perf_counter()
-    problem = Blister(level=0, cells_per_quarter=n, geometry_order=order)
+    problem = Blister(level=0, cells_per_quarter=n, geometry_order=order, pressure=pressure)
     reached, error = 0.0, np.nan
     try:
         for x in xs:
@@ -46,8 +50,8 @@ def main():
     rows = []
     print("| setting | dofs | seconds | rel. error of f at x = 1e-4 | reached x |")
     print("|---|---:|---:|---:|---:|")
-    for label, n, order in SETTINGS:
-        seconds, error, reached, dofs = measure(n, order, xs)
+    for label, n, order, pressure in SETTINGS:
+        seconds, error, reached, dofs = measure(n, order, pressure, xs)
         rows.append((label, seconds, error, reached))
         print(f"| {label} | {dofs} | {seconds:.2f} | {error:.2e} | {reached:g} |", flush=True)
     import matplotlib
