@@ -132,7 +132,6 @@ class Blister:
             "G": dfx.form(G),
             "K": dfx.form(ufl.derivative(G, self.w, dw)),
             "g": dfx.form(ufl.derivative(volume, self.w, w_)),
-            "Jmin_expr": None,
         }
 
         fdim = mesh.topology.dim - 1
@@ -153,6 +152,7 @@ class Blister:
         self._apex = self._apex_dof()
         self.V = 0.0
         self._tangent = None  # (b, g.b) at the last converged state, for the predictor
+        self._log_step = None  # the adaptive step in ln V, kept from one solve_to call to the next
         self.dofs = self.W.dofmap.index_map.size_global * self.W.dofmap.index_map_bs
 
     # -- assembly -------------------------------------------------------------------------------
@@ -289,7 +289,7 @@ class Blister:
         log_cap = math.log(max_step_ratio)
         while self.V != V_target:
             V0 = self.V
-            log_step = min(getattr(self, "_log_step", log_cap), log_cap)
+            log_step = min(self._log_step or log_cap, log_cap)
             for cutbacks in range(max_cutbacks + 1):
                 if V0 <= 0.0:
                     V_next = V_target * 0.5**cutbacks  # first step from the undeformed, nearly linear
