@@ -101,8 +101,7 @@ class Blister:
         self.R_out = validate.positive("R_out", R_out)
         self.comm = comm
         validate.choice("pressure", pressure, ("continuous", "dg0", "dg1"))
-        path = (blister_msh(self.level, self.R_out, cells_per_quarter, geometry_order)
-                if comm.rank == 0 else None)
+        path = self._mesh_file(cells_per_quarter, geometry_order) if comm.rank == 0 else None
         path = comm.bcast(str(path) if path is not None else None, root=0)
         self.mesh, _, self.facets = load(path, comm)
         mesh = self.mesh
@@ -122,8 +121,8 @@ class Blister:
         ds = ufl.Measure("ds", domain=mesh, subdomain_data=self.facets,
                          metadata={"quadrature_degree": quadrature_degree})
         Pi = psi * 2 * math.pi * R * dx
-        volume = 2 * math.pi * (R + u[0]) * u[1] * (1 + u[0].dx(0)) * ds(DELAMINATED)
-        lagrangian = Pi - self.P * volume
+        interface, volume = self._boundary_forms(u, R, ds)
+        lagrangian = Pi - self.P * volume if interface is None else Pi + interface - self.P * volume
         dw, w_ = ufl.TrialFunction(self.W), ufl.TestFunction(self.W)
         G = ufl.derivative(lagrangian, self.w, w_)
         self._forms = {
@@ -136,7 +135,7 @@ class Blister:
 
         fdim = mesh.topology.dim - 1
         self.bcs = []
-        for tag, components in ((BONDED, (0, 1)), (AXIS, (0,))):
+        for tag, components in self._clamped_boundaries():
             for c in components:
                 sub = self.W.sub(0).sub(c)
                 Vc, _ = sub.collapse()
@@ -154,6 +153,26 @@ class Blister:
         self._tangent = None  # (b, g.b) at the last converged state, for the predictor
         self._log_step = None  # the adaptive step in ln V, kept from one solve_to call to the next
         self.dofs = self.W.dofmap.index_map.size_global * self.W.dofmap.index_map_bs
+
+    # -- the parts a subclass may change (continuum.cohesive) ----------------------------------
+    def _mesh_file(self, cells_per_quarter, geometry_order):
+        """Path of the ``.msh`` file (called on rank 0 only)."""
+        return blister_msh(self.level, self.R_out, cells_per_quarter, geometry_order)
+
+    def _boundary_forms(self, u, R, ds):
+        """(interface energy or None, cavity volume V(u)) as UFL forms.
+
+        Here the base outside the disc is clamped, so there is no interface energy, and the biofilm
+        fills the space between the glass and the delaminated face.
+        """
+        return None, cavity_volume(u, R, ds(DELAMINATED))
+
+    def _clamped_boundaries(self):
+        """(facet tag, clamped displacement components) pairs: bonded base and symmetry axis."""
+        return ((BONDED, (0, 1)), (AXIS, (0,)))
+
+    def _converged(self):
+        """Called once per converged volume step (a history-dependent subclass updates it here)."""
 
     # -- assembly -------------------------------------------------------------------------------
     def _assemble_vector(self, vec, form):
@@ -254,6 +273,7 @@ class Blister:
             if volume_error <= vtol and energy_error <= etol:
                 self.V = V_target
                 self._tangent = (self.b.copy(), gb)
+                self._converged()
                 return iteration + 1
             step, step_P, damping = self.a, dP, 1.0
         raise ConvergenceError(f"Newton did not converge in {max_iterations} iterations", history)
@@ -325,6 +345,16 @@ class Blister:
         """Free the PETSc objects."""
         for obj in (self.ksp, self.K, self.G, self.g, self.a, self.b):
             obj.destroy()
+
+
+def cavity_volume(u, R, ds_face, weight=None):
+    """V(u) = int 2 pi (R + u_r) u_z (1 + du_r/dR) dR over the face the biofilm fills.
+
+    The volume between the deformed face and the glass z = 0, by the divergence theorem (exact also
+    when the face overhangs); ``weight`` (0..1) restricts it to the opened part of an interface.
+    """
+    integrand = 2 * math.pi * (R + u[0]) * u[1] * (1 + u[0].dx(0))
+    return (integrand if weight is None else weight * integrand) * ds_face
 
 
 def check_nu(nu):
