@@ -14,6 +14,7 @@ import numba as nb
 import numpy as np
 
 from agents.contacts import cell_cell_pair, cell_gel_contact, moment_about_centre
+from agents.geometry import point_segment, segment_segment
 from agents.neighbours import bin_coords, build_cell_list
 from agents.substrate import cell_glass_contact, gel_glass_bond, gel_glass_repulsion
 
@@ -81,16 +82,56 @@ def _sort_rows(start, nbr):
 
 
 @nb.njit(cache=True)
-def build_lists(cpos, clen, gpos, mobile, R, R_gel, skin, use_lists):
+def _unit(cori, i):
+    """Unit direction and norm of row i (orientations inside an RKC stage are not renormalised)."""
+    x, y, z = cori[i, 0], cori[i, 1], cori[i, 2]
+    norm = math.sqrt(x * x + y * y + z * z)
+    return x / norm, y / norm, z / norm, norm
+
+
+@nb.njit(cache=True)
+def _segment_gap2(cpos, cori, clen, i, j):
+    """Squared distance between the centre lines ``c + s n``, ``|s| <= l/2``, of cells i and j (the
+    geometric segments, exact also when n is not of unit length)."""
+    ax, ay, az, na = _unit(cori, i)
+    bx, by, bz, nb_ = _unit(cori, j)
+    s, t = segment_segment(cpos[i, 0], cpos[i, 1], cpos[i, 2], ax, ay, az, 0.5 * clen[i] * na,
+                           cpos[j, 0], cpos[j, 1], cpos[j, 2], bx, by, bz, 0.5 * clen[j] * nb_)
+    dx = cpos[i, 0] + s * ax - cpos[j, 0] - t * bx
+    dy = cpos[i, 1] + s * ay - cpos[j, 1] - t * by
+    dz = cpos[i, 2] + s * az - cpos[j, 2] - t * bz
+    return dx * dx + dy * dy + dz * dz
+
+
+@nb.njit(cache=True)
+def _point_gap2(px, py, pz, cpos, cori, clen, i):
+    """Squared distance from a point to the centre line of cell i (as :func:`_segment_gap2`)."""
+    ax, ay, az, na = _unit(cori, i)
+    s = point_segment(px, py, pz, cpos[i, 0], cpos[i, 1], cpos[i, 2], ax, ay, az,
+                      0.5 * clen[i] * na)
+    dx = cpos[i, 0] + s * ax - px
+    dy = cpos[i, 1] + s * ay - py
+    dz = cpos[i, 2] + s * az - pz
+    return dx * dx + dy * dy + dz * dz
+
+
+@nb.njit(cache=True)
+def build_lists(cpos, cori, clen, gpos, mobile, R, R_gel, skin, use_lists):
     """Neighbour (Verlet) lists in CSR form, each row sorted ascending.
 
-    ``cc``: for each cell the cells j != i (``cc_mirror``: the slot of the reverse pair) with centre distance < ``(l_i + l_j)/2 + 2R + skin``;
-    ``cg``: for each cell the gel particles (all of them, mobile or not) with centre distance
-    < ``l_i/2 + R + R_gel + skin``; ``gc``: for each mobile particle (index into ``mobile``) the cells
-    that list it in ``cg``. ``use_lists=False`` lists all pairs (the O(N^2) reference). The kernel
-    still applies the exact range test, so the lists only have to be a superset of the pairs in
-    range, and because the rows are sorted the summation order - hence every bit of the forces -
-    does not depend on when (or with which skin) the lists were built.
+    ``cc``: for each cell the cells j != i (``cc_mirror``: the slot of the reverse pair) whose
+    centre lines are closer than ``2R + skin``; ``cg``: for each cell the gel particles (all of
+    them, mobile or not) closer than ``R + R_gel + skin`` to its centre line; ``gc``: for each
+    mobile particle (index into ``mobile``) the cells that list it in ``cg``. ``use_lists=False``
+    lists all pairs (the O(N^2) reference). The kernel still applies the exact contact test, so the
+    lists only have to be a superset of the pairs in contact, and because the rows are sorted the
+    summation order - hence every bit of the forces - does not depend on when (or with which skin)
+    the lists were built.
+
+    Why segment distances rather than centre distances (``(l_i + l_j)/2 + 2R + skin``, the bins'
+    test): in a dense colony only 40 % of the pairs within the centre-distance range have centre
+    lines closer than ``2R + skin`` (6662 of 16913 pairs at 1024 cells), and every listed pair costs
+    a closest-point computation at every force evaluation; the segment test costs one per build.
     """
     n = cpos.shape[0]
     m = gpos.shape[0]
@@ -146,6 +187,10 @@ def build_lists(cpos, clen, gpos, mobile, R, R_gel, skin, use_lists):
                         dz = cpos[i, 2] - cpos[j, 2]
                         if dx * dx + dy * dy + dz * dz >= reach * reach:
                             continue
+                        # the lower index first, so that the decision (hence the list) is symmetric
+                        a_, b_ = (i, j) if i < j else (j, i)
+                        if _segment_gap2(cpos, cori, clen, a_, b_) >= (2.0 * R + skin) ** 2:
+                            continue
                     if sweep == 1:
                         cc_nbr[fill_cc + count_cc] = j
                     count_cc += 1
@@ -170,6 +215,9 @@ def build_lists(cpos, clen, gpos, mobile, R, R_gel, skin, use_lists):
                         dy = cpos[i, 1] - gpos[g, 1]
                         dz = cpos[i, 2] - gpos[g, 2]
                         if dx * dx + dy * dy + dz * dz >= reach * reach:
+                            continue
+                        if (_point_gap2(gpos[g, 0], gpos[g, 1], gpos[g, 2], cpos, cori, clen, i)
+                                >= (R + R_gel + skin) ** 2):
                             continue
                     if sweep == 1:
                         cg_nbr[fill_cg + count_cg] = g
@@ -217,22 +265,35 @@ def build_lists(cpos, clen, gpos, mobile, R, R_gel, skin, use_lists):
 
 
 @nb.njit(cache=True)
-def lists_still_valid(cpos, clen, gpos, mobile, ref_cpos, ref_clen, ref_gmob, skin):
-    """True if lists built at (ref_cpos, ref_clen, ref_gmob = gpos[mobile]) with ``skin`` still
-    contain every pair in range: a pair absent from the lists was at least ``range + skin`` apart,
-    and since then the distance shrank by at most the two displacements while the range grew by
-    at most half the two length increases."""
+def lists_still_valid(cpos, cori, clen, gpos, mobile, ref_cpos, ref_cori, ref_clen, ref_gmob, skin):
+    """True if lists built at (ref_cpos, ref_cori, ref_clen, ref_gmob = gpos[mobile]) with ``skin``
+    still contain every pair in contact.
+
+    Every point of a cell's centre line is now within ``h_i = |dc| + (l/2) |dn| + |n| dl/2`` of a
+    point of its centre line at the build (dc, dn, dl: change of centre, orientation and length; lengths
+    only grow between builds, a division forces a rebuild), and a particle within ``|dg|``. A pair
+    absent from the lists was at least ``range + skin`` apart, so it is still out of contact while
+    ``2 max h < skin`` (cell pairs) and ``max h + max |dg| < skin`` (cell-gel).
+    """
     n = cpos.shape[0]
     if ref_cpos.shape[0] != n or ref_gmob.shape[0] != mobile.shape[0]:
         return False
-    dc = 0.0
-    dl = 0.0
+    hmax = 0.0
     for i in range(n):
         dx = cpos[i, 0] - ref_cpos[i, 0]
         dy = cpos[i, 1] - ref_cpos[i, 1]
         dz = cpos[i, 2] - ref_cpos[i, 2]
-        dc = max(dc, math.sqrt(dx * dx + dy * dy + dz * dz))
-        dl = max(dl, clen[i] - ref_clen[i])
+        ex = cori[i, 0] - ref_cori[i, 0]
+        ey = cori[i, 1] - ref_cori[i, 1]
+        ez = cori[i, 2] - ref_cori[i, 2]
+        dl = clen[i] - ref_clen[i]
+        # |n| (not renormalised inside a stage) scales the length term of the bound
+        stretch = max(1.0, math.sqrt(cori[i, 0] ** 2 + cori[i, 1] ** 2 + cori[i, 2] ** 2),
+                      math.sqrt(ref_cori[i, 0] ** 2 + ref_cori[i, 1] ** 2 + ref_cori[i, 2] ** 2))
+        h = (math.sqrt(dx * dx + dy * dy + dz * dz)
+             + 0.5 * max(clen[i], ref_clen[i]) * math.sqrt(ex * ex + ey * ey + ez * ez)
+             + 0.5 * abs(dl) * stretch)
+        hmax = max(hmax, h)
     dg = 0.0
     for p in range(mobile.shape[0]):
         g = mobile[p]
@@ -240,7 +301,7 @@ def lists_still_valid(cpos, clen, gpos, mobile, ref_cpos, ref_clen, ref_gmob, sk
         dy = gpos[g, 1] - ref_gmob[p, 1]
         dz = gpos[g, 2] - ref_gmob[p, 2]
         dg = max(dg, math.sqrt(dx * dx + dy * dy + dz * dz))
-    return 2.0 * dc + dl < skin and dc + dg + 0.5 * dl < skin
+    return 2.0 * hmax < skin and hmax + dg < skin
 
 
 def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,
@@ -449,7 +510,7 @@ def assemble_with_lists(*args, parallel=None):
 
 def _assemble_fresh(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,
                     use_lists, fc, mc, fg, area, energies, parallel=False):
-    lists = build_lists(cpos, clen, gpos, mobile, kp[K_R], kp[K_RGEL], 0.0, use_lists)
+    lists = build_lists(cpos, cori, clen, gpos, mobile, kp[K_R], kp[K_RGEL], 0.0, use_lists)
     assemble_with_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest,
                         kp, *lists, fc, mc, fg, area, energies, parallel=parallel)
 

@@ -61,7 +61,7 @@ def largest_motion(clen, R, vc, wc, vg):
 
 @nb.njit(cache=True)
 def packed_rate_kernel(y, clen, gwork, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp, mp, lists,
-                ref_cpos, ref_clen, ref_gmob, skin, f, vc, wc, vg, energies):
+                ref_cpos, ref_cori, ref_clen, ref_gmob, skin, f, vc, wc, vg, energies):
     """Rate ``f = dy/dt`` of the packed state ``y = [pos, ori, mobile gel positions]`` in one call.
 
     ``gwork`` holds every gel particle; its mobile rows are overwritten from ``y``. ``mp`` =
@@ -82,7 +82,8 @@ def packed_rate_kernel(y, clen, gwork, mobile, bonded, anchor, gstart, gnbr, gk,
         g = mobile[p]
         for d in range(3):
             gwork[g, d] = y[6 * n + 3 * p + d]
-    if not lists_still_valid(pos, clen, gwork, mobile, ref_cpos, ref_clen, ref_gmob, skin):
+    if not lists_still_valid(pos, ori, clen, gwork, mobile, ref_cpos, ref_cori, ref_clen, ref_gmob,
+                             skin):
         return False
     fc = np.zeros((n, 3))
     mc = np.zeros((n, 3))
@@ -167,22 +168,20 @@ class Dynamics:
             return fc, mc, fg, area
         ref = self._ref
         if (ref is None or ref[3].shape != mobile.shape or not np.array_equal(ref[3], mobile)
-                or not lists_still_valid(cells.pos, cells.length, gpos, mobile, ref[0], ref[1],
-                                         ref[2], self.skin)):
-            self._lists = build_lists(cells.pos, cells.length, gpos, mobile, self.kp[K_R],
-                                      self.kp[K_RGEL], self.skin, True)
-            self._ref = (cells.pos.copy(), cells.length.copy(), gpos[mobile], mobile.copy())
-            self.list_builds += 1
+                or not lists_still_valid(cells.pos, cells.ori, cells.length, gpos, mobile, ref[0],
+                                         ref[4], ref[1], ref[2], self.skin)):
+            self._refresh_lists(cells.pos, cells.ori, cells.length, gpos, mobile)
         assemble_with_lists(cells.pos, cells.ori, cells.length, gpos, mobile, bonded, self.anchor,
                             start, nbr, k, rest, self.kp, *self._lists, fc, mc, fg, area,
                             self.energies, parallel=self.parallel)
         self.evaluations += 1
         return fc, mc, fg, area
 
-    def _refresh_lists(self, pos, clen, gpos, mobile):
-        self._lists = build_lists(pos, clen, gpos, mobile, self.kp[K_R], self.kp[K_RGEL], self.skin,
-                                  True)
-        self._ref = (pos.copy(), clen.copy(), gpos[mobile], mobile.copy())
+    def _refresh_lists(self, pos, ori, clen, gpos, mobile):
+        self._lists = build_lists(pos, ori, clen, gpos, mobile, self.kp[K_R], self.kp[K_RGEL],
+                                  self.skin, True)
+        # (positions, lengths, mobile gel positions, mobile set, orientations) at the build
+        self._ref = (pos.copy(), clen.copy(), gpos[mobile], mobile.copy(), ori.copy())
         self.list_builds += 1
 
     def packed_rate(self, y, clen, gwork, mobile, bonded):
@@ -211,16 +210,18 @@ class Dynamics:
         start, nbr, k, rest = self.csr
         ref = self._ref
         if ref is None or ref[3].shape != mobile.shape or not np.array_equal(ref[3], mobile):
-            self._refresh_lists(y[:3 * n].reshape(n, 3), clen, gwork, mobile)
+            self._refresh_lists(y[:3 * n].reshape(n, 3), y[3 * n:6 * n].reshape(n, 3), clen, gwork,
+                                mobile)
             ref = self._ref
         args = (clen, gwork, mobile, bonded, self.anchor, start, nbr, k, rest, self.kp, self._mp)
-        if not packed_rate_kernel(y, *args, self._lists, ref[0], ref[1], ref[2], self.skin, f, vc, wc, vg,
-                           self.energies):
+        if not packed_rate_kernel(y, *args, self._lists, ref[0], ref[4], ref[1], ref[2], self.skin,
+                                  f, vc, wc, vg, self.energies):
             # gwork's mobile rows now hold y's gel positions
-            self._refresh_lists(y[:3 * n].reshape(n, 3), clen, gwork, mobile)
+            self._refresh_lists(y[:3 * n].reshape(n, 3), y[3 * n:6 * n].reshape(n, 3), clen, gwork,
+                                mobile)
             ref = self._ref
-            ok = packed_rate_kernel(y, *args, self._lists, ref[0], ref[1], ref[2], self.skin, f, vc, wc,
-                             vg, self.energies)
+            ok = packed_rate_kernel(y, *args, self._lists, ref[0], ref[4], ref[1], ref[2], self.skin,
+                                    f, vc, wc, vg, self.energies)
             assert ok
         self.evaluations += 1
         return f, (vc, wc, vg)
@@ -344,6 +345,8 @@ class ChebyshevStepper:
         self._gwork_of = None
         self._fsal = None
         self.reused = 0
+        self.rho_estimates = 0
+        self.rho_evaluations = 0  # force evaluations spent on spectral-radius estimates
 
     def _chebyshev(self, stages):
         c = self._coefficients.get(stages)
@@ -381,9 +384,11 @@ class ChebyshevStepper:
             v = np.random.default_rng(0).standard_normal(y.shape)
         eta = 1.0e-7 * max(1.0, float(np.abs(y).max()))
         rho = 0.0
+        self.rho_estimates += 1
         for _ in range(iterations):
             z = y + eta * v / np.linalg.norm(v)
             fz, _ = self._rate(z, cells, gpos, mobile, bonded)
+            self.rho_evaluations += 1
             diff = fz - f0
             rho_new = np.linalg.norm(diff) / np.linalg.norm(z - y)
             if np.linalg.norm(diff) == 0.0:

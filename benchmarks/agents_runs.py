@@ -11,6 +11,7 @@ import argparse
 import json
 import os
 import sys
+import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
@@ -29,8 +30,15 @@ def main(argv=None):
     out = args.out or os.path.join("out", f"agents_g{args.generations}")
     sim = Simulation(AgentParams(gel=not args.no_gel), generations=args.generations, seed=args.seed,
                      out=out, progress=True)
+    cpu = time.process_time()
     summary = sim.run()
+    # CPU time of this process: less sensitive than wall time to other jobs on the shared machine
+    summary["cpu_seconds"] = time.process_time() - cpu
     summary["force_evaluations"] = sim.dynamics.evaluations
+    summary["rho_evaluations"] = sim.stepper.rho_evaluations
+    summary["rho_estimates"] = sim.stepper.rho_estimates
+    summary["list_builds"] = sim.dynamics.list_builds
+    summary["load_average_end"] = os.getloadavg()
     print(json.dumps(summary), flush=True)
     if args.json:
         with open(args.json, "w") as fh:

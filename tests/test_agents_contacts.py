@@ -324,8 +324,9 @@ def test_threaded_kernel_gives_bit_identical_forces():
 
 
 def test_verlet_lists_reused_across_moves_give_bit_identical_forces():
-    # lists built once with a skin and reused while things move less than the skin allows must give
-    # the very same bits as lists built for the current positions (sorted rows: same summation order)
+    # lists built once with a skin and reused while things move, turn and grow less than the skin
+    # allows must give the very same bits as lists built for the current state and as all pairs
+    # (sorted rows: same summation order; pairs out of contact add exact zeros)
     from agents.forces import assemble_with_lists, build_lists, lists_still_valid
 
     rng = np.random.default_rng(13)
@@ -334,27 +335,50 @@ def test_verlet_lists_reused_across_moves_give_bit_identical_forces():
     start, nbr, k, rst = springs_to_csr(len(gpos), pairs, stiff, rest)
     mobile = np.arange(0, len(gpos), 2, dtype=np.int64)
     skin = 0.6
-    lists = build_lists(cpos, clen, gpos, mobile, P.R, P.R_gel, skin, True)
-    ref = (cpos.copy(), clen.copy(), gpos[mobile].copy())
+    lists = build_lists(cpos, cori, clen, gpos, mobile, P.R, P.R_gel, skin, True)
+    ref = (cpos.copy(), cori.copy(), clen.copy(), gpos[mobile].copy())
     checked = 0
     for _ in range(20):
-        cpos = cpos + rng.normal(size=cpos.shape) * 0.02
+        cpos = cpos + rng.normal(size=cpos.shape) * 0.01
+        cori = cori + rng.normal(size=cori.shape) * 0.01
+        cori /= np.linalg.norm(cori, axis=1)[:, None]
         clen = clen + 0.005
         gpos = gpos.copy()
-        gpos[mobile] += rng.normal(size=(len(mobile), 3)) * 0.02
-        if not lists_still_valid(cpos, clen, gpos, mobile, *ref, skin):
+        gpos[mobile] += rng.normal(size=(len(mobile), 3)) * 0.01
+        if not lists_still_valid(cpos, cori, clen, gpos, mobile, *ref, skin):
             break
         outs = []
-        for ls in (lists, build_lists(cpos, clen, gpos, mobile, P.R, P.R_gel, 0.0, True)):
+        for ls in (lists, build_lists(cpos, cori, clen, gpos, mobile, P.R, P.R_gel, 0.0, True),
+                   build_lists(cpos, cori, clen, gpos, mobile, P.R, P.R_gel, 0.0, False)):
             fc, mc = np.zeros_like(cpos), np.zeros_like(cpos)
             fg, area, en = np.zeros_like(gpos), np.zeros(len(cpos)), np.zeros(5)
             assemble_with_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, start, nbr, k, rst, kp,
                                 *ls, fc, mc, fg, area, en)
             outs.append((fc, mc, fg, area, en))
-        for a, b in zip(*outs):
-            np.testing.assert_array_equal(a, b)
+        for other in outs[1:]:
+            for a, b in zip(outs[0], other):
+                np.testing.assert_array_equal(a, b)
+        assert np.any(outs[0][0])
         checked += 1
     assert checked >= 3
+    # the segment-distance lists hold fewer pairs than the centre-distance range would
+    all_pairs = build_lists(cpos, cori, clen, gpos, mobile, P.R, P.R_gel, 0.0, False)
+    assert lists[1].shape[0] < all_pairs[1].shape[0]
+
+
+def test_lists_are_invalidated_by_a_rotation_alone():
+    # a long cell turning about its centre sweeps its ends past the skin without moving its centre
+    from agents.forces import lists_still_valid
+
+    pos = np.zeros((2, 3))
+    ori = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    clen = np.array([3.0, 3.0])
+    gpos, mobile = np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
+    ref = (pos.copy(), ori.copy(), clen.copy(), gpos)
+    turned = ori.copy()
+    turned[0] = [np.cos(0.3), np.sin(0.3), 0.0]
+    assert lists_still_valid(pos, ori, clen, gpos, mobile, *ref, 0.6)
+    assert not lists_still_valid(pos, turned, clen, gpos, mobile, *ref, 0.6)
 
 
 def test_pairs_evaluated_once_give_both_cells_their_moments():
