@@ -61,6 +61,7 @@ class State:
     p: float
     h: float
     newton_iterations: int
+    dp: float = math.nan  # dp/dx = f''(x) from the bordered tangent, 1 / (g . K^-1 g)
 
     @property
     def F(self):
@@ -85,6 +86,9 @@ class Blister:
         Quadrature degree of the cell integrals.
     cells_per_quarter, geometry_order : int
         Mesh family (see :func:`meshes.blister.blister_msh`).
+    xi_cells : int, optional
+        Cells along xi at level 0 (default: nearest to square cells; see
+        :func:`meshes.blister.blister_msh`).
     pressure : {"continuous", "dg0", "dg1"}
         Pressure space: continuous P(degree-1) (Taylor-Hood, default, most accurate per dof) or
         discontinuous P0 / P1. The discontinuous P1 pressure does not show the crack-tip instability
@@ -93,9 +97,12 @@ class Blister:
     comm : MPI communicator
     """
 
+    max_newton_iterations = 12  # per volume step in solve_to, before a cutback
+
     def __init__(self, level=DEFAULT_LEVEL, R_out=DEFAULT_R_OUT, nu=0.5, degree=2,
                  quadrature_degree=4, cells_per_quarter=CELLS_PER_QUARTER, geometry_order=2,
-                 pressure="continuous", comm=MPI.COMM_WORLD):
+                 pressure="continuous", comm=MPI.COMM_WORLD, xi_cells=None):
+        self.xi_cells = xi_cells
         self.nu = check_nu(nu)
         self.level = validate.integer("level", level, minimum=0)
         self.R_out = validate.positive("R_out", R_out)
@@ -157,7 +164,8 @@ class Blister:
     # -- the parts a subclass may change (continuum.cohesive) ----------------------------------
     def _mesh_file(self, cells_per_quarter, geometry_order):
         """Path of the ``.msh`` file (called on rank 0 only)."""
-        return blister_msh(self.level, self.R_out, cells_per_quarter, geometry_order)
+        return blister_msh(self.level, self.R_out, cells_per_quarter, geometry_order,
+                           xi_cells=self.xi_cells)
 
     def _boundary_forms(self, u, R, ds):
         """(interface energy or None, cavity volume V(u)) as UFL forms.
@@ -292,8 +300,9 @@ class Blister:
 
     def state(self, iterations):
         """The :class:`State` at the current (converged) solution."""
+        dp = 1.0 / self._tangent[1] if self._tangent is not None else math.nan
         return State(x=self.V, f=self.scalar("energy"), p=float(self.P.value), h=self.apex_height(),
-                     newton_iterations=iterations)
+                     newton_iterations=iterations, dp=dp)
 
     def solve_to(self, V_target, max_step_ratio=2.0, max_cutbacks=10, log=None):
         """Walk the volume from its current value to ``V_target`` along a logarithmic path.
@@ -319,7 +328,8 @@ class Blister:
                 snap = self.snapshot()
                 try:
                     predicted = self.predict(V_next)
-                    iterations = self.newton(V_next, predicted=predicted)
+                    iterations = self.newton(V_next, predicted=predicted,
+                                             max_iterations=self.max_newton_iterations)
                 except ConvergenceError as exc:
                     self.restore(snap)
                     events.append({"event": "cutback", "from": V0, "to": V_next, "reason": str(exc),

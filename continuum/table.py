@@ -18,6 +18,7 @@ temporary name renamed when complete.
 
 import csv
 import io
+import math
 import os
 import sys
 import tempfile
@@ -43,23 +44,30 @@ def default_x(x_min=1e-4, x_max=1e3, n=43):
     return np.logspace(np.log10(x_min), np.log10(x_max), n)
 
 
-def fem_path(xs, level, nu=0.5, R_out=None, comm=MPI.COMM_SELF, progress=None, start=None):
+def fem_path(xs, level, nu=0.5, R_out=None, comm=MPI.COMM_SELF, progress=None, start=None,
+             cells_per_quarter=None, xi_cells=None, pressure="continuous", measure=None):
     """Solve along the sorted x values on one level; stop at the first x the FEM cannot reach.
 
     With ``start``, the volume is first walked (adaptively, recording nothing) to ``start``: this is
-    how a rank takes up a chunk of the table in the middle of the path.
+    how a rank takes up a chunk of the table in the middle of the path. ``cells_per_quarter``,
+    ``xi_cells`` and ``pressure`` select the mesh family and element (defaults: those of
+    :class:`continuum.blister.Blister`); ``measure(problem)``, if given, returns a dict of extra
+    values recorded with each row.
 
     Returns
     -------
     rows : list of dict
-        x, f, p, F, h, newton_iterations for each reached x.
+        x, f, p, F, h, dp (= f''), newton_iterations for each reached x.
     failure : dict or None
         The step, reason and residual history of the failure, if any.
     """
-    from continuum.blister import Blister, ConvergenceError, DEFAULT_R_OUT
+    from continuum.blister import Blister, ConvergenceError, DEFAULT_R_OUT, CELLS_PER_QUARTER
 
-    problem = Blister(level=level, nu=nu, R_out=R_out or DEFAULT_R_OUT, comm=comm)
+    problem = Blister(level=level, nu=nu, R_out=R_out or DEFAULT_R_OUT, comm=comm,
+                      cells_per_quarter=cells_per_quarter or CELLS_PER_QUARTER, xi_cells=xi_cells,
+                      pressure=pressure)
     rows, failure = [], None
+    measure = measure(problem) if measure is not None else None
     try:
         if start is not None:
             problem.solve_to(float(start))
@@ -67,11 +75,16 @@ def fem_path(xs, level, nu=0.5, R_out=None, comm=MPI.COMM_SELF, progress=None, s
             try:
                 state, events = problem.solve_to(float(x))
             except ConvergenceError as exc:
-                failure = {"x": float(x), "level": level, "reason": str(exc), "step": exc.step,
+                failure = {"x": float(x), "level": level, "cells_per_quarter": cells_per_quarter,
+                           "reason": str(exc), "step": exc.step,
                            "history": [list(map(float, h)) for h in exc.history]}
                 break
-            rows.append({"x": float(x), "f": state.f, "p": state.p, "F": state.F, "h": state.h,
-                         "newton_iterations": state.newton_iterations, "cutbacks": len(events)})
+            row = {"x": float(x), "f": state.f, "p": state.p, "F": state.F, "h": state.h,
+                   "dp": state.dp, "newton_iterations": state.newton_iterations,
+                   "cutbacks": len(events)}
+            if measure is not None:
+                row.update(measure())
+            rows.append(row)
             if progress is not None:
                 progress.update(1)
     finally:
@@ -196,3 +209,260 @@ def write_csv(path, table, header_lines):
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+# ------------------------------------------------------------------------------------------------
+# Extrapolated table (the shipped default): several Taylor-Hood meshes of one similar family
+# ------------------------------------------------------------------------------------------------
+#: Cells a quarter (eta in [0, pi/2]) of the Taylor-Hood meshes whose values are extrapolated to zero
+#: cell size. Finer Taylor-Hood meshes stop at the crack-tip instability (10 cells near x = 0.6).
+CELLS = (4, 5, 6, 7, 8, 9)
+#: R_out = cosh(QUARTERS pi / 2) with QUARTERS * n cells along xi: square cells for every n, so the
+#: meshes are similar near the tip (R_out = 267.7 r_b for 4).
+QUARTERS = 4
+#: The coarsest mesh is also solved at these QUARTERS to estimate and correct the truncation.
+TRUNCATION_QUARTERS = (3, 5)
+#: Least-squares models f(n) = f0 + sum_k a_k n^-k: (powers, which meshes); the first is the value,
+#: the others bound its error (their largest deviation is err_disc).
+MODELS = (((2, 3), slice(None)), ((2, 3), slice(1, None)), ((2, 3), slice(2, None)),
+          ((2, 3, 4), slice(None)), ((2,), slice(-2, None)))
+PER_DECADE = 10
+#: Three-mesh windows f = f0 + a n^-2, added to the models where the finest mesh is not in the
+#: asymptotic range (its iso_gap, see :func:`incompressibility_measure`, exceeds ISO_GAP_LIMIT of f).
+WINDOWS = 3
+ISO_GAP_LIMIT = 2e-3
+QUANTITIES = ("f", "p", "F", "h", "dp")
+EXTRAPOLATED_COLUMNS = ["x", "f", "p", "F", "h", "dp", "err_f", "err_disc", "err_trunc", "err_incomp",
+                        "err_p", "err_F", "err_h", "f_mesh", "newton_iterations", "source"]
+
+
+def extrapolation_weights(cells, powers):
+    """Weights w with f0 = w . f(cells) for the least-squares fit f = f0 + sum_k a_k n^-k."""
+    h = 1.0 / np.asarray(cells, dtype=float)
+    A = np.column_stack([np.ones_like(h)] + [h**q for q in powers])
+    if A.shape[0] < A.shape[1]:
+        return None
+    return np.linalg.pinv(A)[0]
+
+
+def extrapolate(cells, values, windows=False):
+    """(value, spread) of the zero-cell-size limit from values on meshes ``cells`` (one x).
+
+    The value is the first of :data:`MODELS`; the spread is the largest deviation of the others that
+    have enough meshes (with ``windows``, also of the fits f0 + a n^-2 through every :data:`WINDOWS`
+    consecutive meshes). Returns (nan, nan) with fewer than four meshes.
+    """
+    cells, values = list(cells), np.asarray(values, dtype=float)
+    if len(cells) < 4:
+        return math.nan, math.nan
+    models = list(MODELS)
+    if windows:
+        models += [((2,), slice(k, k + WINDOWS)) for k in range(len(cells) - WINDOWS + 1)]
+    estimates = []
+    for powers, pick in models:
+        sub = cells[pick]
+        w = extrapolation_weights(sub, powers)
+        if w is not None and len(sub) > len(powers):
+            estimates.append(float(w @ values[pick]))
+    return estimates[0], max(abs(e - estimates[0]) for e in estimates[1:])
+
+
+def incompressibility_measure(problem):
+    """A function returning {"dV_gel", "iso_gap"} for the problem's current solution.
+
+    ``dV_gel`` = int (J - 1) 2 pi R dA, the net volume the discrete gel gains although the material is
+    incompressible. The far boundary is traction-free, so the gel makes room for the cavity volume V by
+    moving that boundary out by V - dV_gel instead of V: the deformation is, to first order, that of a
+    cavity of volume V - dV_gel, and the energy is off by about p dV_gel (this is ``err_incomp``).
+    (Taylor-Hood's continuous pressure contains the constants, so int ln J = 0 and dV_gel is of second
+    order in the local violation.)
+
+    ``iso_gap`` = int [W - W_iso] 2 pi R dA, W = mu/2 (I1 - 3 - 2 ln J) (the energy the table uses) and
+    W_iso = mu/2 (J^(-2/3) I1 - 3): two stored energies that agree on every isochoric deformation. It
+    measures the local violation of J = 1 weighted by the strain; it is a diagnostic of the tip
+    (it reaches the size of U itself on the finest meshes for x in 0.3 ... 0.8, where those meshes
+    approach the crack-tip instability), not an error bar. Written as
+    -mu/2 [(I1 - 3) e + 3 (e - a)], a = -2/3 ln J, e = exp(a) - 1, with a series for small a so that
+    nothing of size 1 is subtracted.
+    """
+    import ufl
+    from continuum import _dolfinx as dfx
+    from continuum.materials import displacement_gradient, invariants
+
+    u, _ = ufl.split(problem.w)
+    R = ufl.SpatialCoordinate(problem.mesh)[0]
+    H = displacement_gradient(u, R)
+    I1_minus_3, lnJ = invariants(H)
+    trH = ufl.tr(H)
+    J_minus_1 = trH + 0.5 * (trH**2 - ufl.tr(H * H)) + ufl.det(H)
+    a = -2.0 / 3.0 * lnJ
+    series = a * a / 2 + a**3 / 6 + a**4 / 24  # exp(a) - 1 - a
+    g = ufl.conditional(ufl.lt(abs(a), 1e-3), series, ufl.exp(a) - 1 - a)
+    density = -0.5 * (I1_minus_3 * (a + g) + 3 * g)
+    dx = ufl.dx(metadata={"quadrature_degree": 4})
+    forms = {"iso_gap": dfx.form(density * 2 * math.pi * R * dx),
+             "dV_gel": dfx.form(J_minus_1 * 2 * math.pi * R * dx)}
+    return lambda: {k: dfx.assemble_scalar(problem.mesh, form) for k, form in forms.items()}
+
+
+def path_tasks(cells=CELLS, quarters=QUARTERS, truncation=TRUNCATION_QUARTERS):
+    """The volume paths of an extrapolated table: (cells a quarter, quarters along xi)."""
+    tasks = [(n, quarters) for n in cells]
+    tasks += [(cells[0], m) for m in truncation if m != quarters]
+    return tasks
+
+
+def _schedule(tasks, size):
+    """Longest-first assignment of the paths to ``size`` ranks; cost ~ dofs ~ n^2 m (n^3 m for time)."""
+    loads, owner = [0.0] * size, {}
+    for task in sorted(tasks, key=lambda t: -(t[0] ** 3 * t[1])):
+        k = int(np.argmin(loads))
+        owner[task] = k
+        loads[k] += task[0] ** 3 * task[1]
+    return owner
+
+
+def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUNCATION_QUARTERS,
+                             nu=0.5, comm=MPI.COMM_WORLD, show_progress=True):
+    """Rows (on rank 0; None elsewhere) and a summary of the extrapolated table.
+
+    Every mesh of ``cells`` is walked once through all x (one path, serial, on one rank; the paths are
+    spread over the ranks longest first). At each x: f, p, F, h, dp are extrapolated to zero cell size
+    (:func:`extrapolate`; err_disc is the spread of the models); the truncation at R_out is corrected
+    by the coarsest mesh's difference between ``quarters`` and the next larger of ``truncation``
+    (err_trunc: geometric remainder of that correction, whose ratio comes from the smaller one); and
+    err_incomp is :func:`incompressibility_measure` on the finest mesh. err_f is their sum.
+    """
+    from meshes.blister import square_R_out
+
+    xs = np.sort(np.asarray(xs, dtype=float))
+    cells = tuple(sorted(int(n) for n in cells))
+    if len(cells) < 4:
+        raise ValueError(f"the extrapolation needs at least four meshes, got cells {cells}")
+    tasks = path_tasks(cells, quarters, truncation)
+    owner = _schedule(tasks, comm.size)
+    mine = [t for t in tasks if owner[t] == comm.rank]
+    progress = None
+    if show_progress and comm.rank == 0:
+        from tqdm import tqdm
+
+        progress = tqdm(total=len(xs) * len(mine), desc="f-table", unit="pt", file=sys.stderr)
+    t0 = time.perf_counter()
+    results = {}
+    for n, m in mine:
+        t1 = time.perf_counter()
+        measure = incompressibility_measure if m == quarters else None
+        rows, failure = fem_path(xs, 0, nu=nu, R_out=square_R_out(m), cells_per_quarter=n,
+                                 xi_cells=m * n, progress=progress, measure=measure)
+        results[(n, m)] = (rows, failure, time.perf_counter() - t1)
+    if progress is not None:
+        progress.close()
+    gathered = comm.gather(results, root=0)
+    if comm.rank != 0:
+        return None, None
+    paths = {}
+    for part in gathered:
+        paths.update(part)
+    by_x = {key: {r["x"]: r for r in rows} for key, (rows, _, _) in paths.items()}
+    m_up = min([m for m in truncation if m > quarters], default=None)
+    m_down = max([m for m in truncation if m < quarters], default=None)
+    table = []
+    for x in xs:
+        have = [n for n in cells if x in by_x[(n, quarters)]]
+        if len(have) < 4 or have != list(cells[:len(have)]):
+            break  # fewer than four meshes, or a gap: no extrapolated FEM value from here on
+        row = {"x": float(x), "source": "fem"}
+        finest = by_x[(have[-1], quarters)][x]
+        windows = abs(finest["iso_gap"]) > ISO_GAP_LIMIT * abs(finest["f"])
+        for q in QUANTITIES:
+            row[q], row["spread_" + q] = extrapolate(have, [by_x[(n, quarters)][x][q] for n in have],
+                                                     windows)
+            corr, rest = _truncation(by_x, cells[0], quarters, m_up, m_down, x, q)
+            row[q] += corr
+            row["trunc_" + q] = rest
+            row["corr_" + q] = corr
+        row["err_disc"] = row["spread_f"]
+        row["err_trunc"] = row["trunc_f"]
+        row["iso_gap"] = finest["iso_gap"]
+        row["dV_gel"] = finest["dV_gel"]
+        # energy of the finest mesh's gel-volume defect: a bound for what of it the extrapolation leaves
+        row["err_incomp"] = abs(finest["p"] * finest["dV_gel"])
+        row["err_f"] = math.sqrt(row["err_disc"]**2 + row["err_trunc"]**2 + row["err_incomp"]**2)
+        for q in ("p", "F", "h"):
+            row["err_" + q] = row["spread_" + q] + row["trunc_" + q]
+        row["f_mesh"] = finest["f"]
+        row["newton_iterations"] = finest["newton_iterations"]
+        table.append(row)
+    failures = [dict(f, quarters=key[1]) for key, (_, f, _) in paths.items() if f]
+    summary = {"method": "extrapolated", "cells": list(cells), "quarters": quarters,
+               "R_out": square_R_out(quarters), "truncation_quarters": list(truncation), "nu": nu,
+               "fem_points": len(table), "points": len(xs),
+               "x_fem_max": table[-1]["x"] if table else None, "seconds": time.perf_counter() - t0,
+               "path_seconds": {f"{n}x{m}": round(s, 2) for (n, m), (_, _, s) in paths.items()},
+               "failures": failures, "mpi_ranks": comm.size}
+    if table:
+        summary["max_rel_err_f_fem"] = max(r["err_f"] / r["f"] for r in table)
+        summary["asymptotics"] = large_x_asymptotics(table, paths, cells, quarters)
+    if len(table) < len(xs):
+        _extend_with_fit(table, xs[len(table):], summary)
+    return table, summary
+
+
+def _truncation(by_x, n, quarters, m_up, m_down, x, q):
+    """(correction, remaining error) of the truncation at R_out for quantity q at x (coarsest mesh)."""
+    if m_up is None or x not in by_x.get((n, m_up), {}) or x not in by_x[(n, quarters)]:
+        return 0.0, math.nan
+    base = by_x[(n, quarters)][x][q]
+    up = by_x[(n, m_up)][x][q] - base
+    if m_down is None or x not in by_x.get((n, m_down), {}):
+        return up, abs(up)
+    down = base - by_x[(n, m_down)][x][q]
+    ratio = abs(up / down) if down != 0 else 1.0
+    rest = abs(up) * ratio / (1 - ratio) if ratio < 0.5 else abs(up)
+    return up, rest
+
+
+#: Fit ranges [x_lo, x_max of the table] of the large-x asymptote f = p_inf x - 2 c x^(1/2) + d.
+ASYMPTOTIC_RANGES = (10.0, 30.0, 100.0)
+
+
+def large_x_asymptotics(table, paths=None, cells=(), quarters=QUARTERS):
+    """Fits of f = p_inf x - 2 c x^(1/2) + d over several ranges and data sets, with uncertainties.
+
+    Data sets: the extrapolated table and, when ``paths`` are given, the three finest meshes on their
+    own (with the table's truncation correction). The central fit is the extrapolated table over
+    [30, x_max]; each parameter's uncertainty is the largest deviation of any other fit. The
+    extrapolation error of f beyond the table is the largest deviation of the fitted forms there
+    (:func:`asymptote_error`).
+    """
+    x = np.array([r["x"] for r in table])
+    datasets = {"extrapolated": np.array([r["f"] for r in table])}
+    if paths:
+        correction = np.array([r.get("corr_f", 0.0) for r in table])  # truncation at R_out
+        for n in cells[-3:]:
+            rows = {r["x"]: r for r in paths[(n, quarters)][0]}
+            if all(xi in rows for xi in x):
+                datasets[f"{n} cells"] = np.array([rows[xi]["f"] for xi in x]) + correction
+    fits = []
+    for name, f in datasets.items():
+        for lo in ASYMPTOTIC_RANGES:
+            if (x >= lo).sum() >= 4:
+                fit = asymptotic_fit(x, f, x_fit_min=lo)
+                fit.update(data=name, x_lo=lo, x_hi=float(x.max()))
+                fits.append(fit)
+    if not fits:
+        return None
+    central = next((f for f in fits if f["data"] == "extrapolated" and f["x_lo"] == 30.0), fits[0])
+    result = {k: central[k] for k in ("p_inf", "c", "d")}
+    for k in ("p_inf", "c", "d"):
+        result["err_" + k] = max(abs(f[k] - central[k]) for f in fits)
+    result["fits"] = fits
+    result["x_fem_max"] = float(x.max())
+    return result
+
+
+def asymptote_error(x, asymptotics):
+    """Extrapolation error of the central asymptote at x: largest deviation of the other fits."""
+    x = np.asarray(x, dtype=float)
+    central, _, _ = asymptote(x, asymptotics)
+    return np.max([np.abs(asymptote(x, f)[0] - central) for f in asymptotics["fits"]], axis=0)

@@ -30,7 +30,7 @@ DELAMINATED, BONDED, AXIS, FAR = 1, 2, 3, 4
 TAGS = {"delaminated": DELAMINATED, "bonded": BONDED, "axis": AXIS, "far": FAR}
 
 
-def blister_msh(level=0, R_out=50.0, cells_per_quarter=8, order=2, directory=None):
+def blister_msh(level=0, R_out=50.0, cells_per_quarter=8, order=2, directory=None, xi_cells=None):
     """Path of a cached ``.msh`` of the graded blister mesh.
 
     Parameters
@@ -47,6 +47,14 @@ def blister_msh(level=0, R_out=50.0, cells_per_quarter=8, order=2, directory=Non
         that image is exact and the quadratic displacement contains the sqrt(distance) tip field
         itself (the idea of quarter-point elements). Straight cells (order 1) cap the energy error at
         O(h^2) whatever the polynomial degree, because the tip cell never resolves the singularity.
+    xi_cells : int, optional
+        Cells along xi at level 0 (doubled per level like ``cells_per_quarter``). By default the
+        nearest integer to square cells (:func:`cells_along`), which makes the cell aspect ratio, and
+        with it the error constant, jump with the rounding from one ``cells_per_quarter`` to the next.
+        With ``R_out = cosh(m pi / 2)`` (:func:`square_R_out`) and ``xi_cells = m * cells_per_quarter``
+        the cells are exactly square in (xi, eta) for every ``cells_per_quarter``: the meshes of a
+        family are then similar near the tip (clean extrapolation in the cell size), and meshes with
+        different ``m`` coincide cell for cell where they overlap (clean truncation studies).
     """
     if not R_out > 2.0:
         raise ValueError(f"R_out must be > 2 (in units of r_b), got {R_out!r}")
@@ -58,8 +66,18 @@ def blister_msh(level=0, R_out=50.0, cells_per_quarter=8, order=2, directory=Non
         raise ValueError(f"order must be 1 or 2, got {order!r}")
     params = dict(level=int(level), R_out=float(R_out), n=int(cells_per_quarter) * 2 ** int(level),
                   order=int(order))
+    if xi_cells is not None:
+        if int(xi_cells) < 2 or int(xi_cells) != xi_cells:
+            raise ValueError(f"xi_cells must be an integer >= 2, got {xi_cells!r}")
+        params["n_xi"] = int(xi_cells) * 2 ** int(level)  # absent by default: old cache keys stay valid
     return cached_msh("blister", params,
-                      lambda path: _build(path, params["R_out"], params["n"], params["order"]), directory)
+                      lambda path: _build(path, params["R_out"], params["n"], params["order"],
+                                          params.get("n_xi")), directory)
+
+
+def square_R_out(m):
+    """The truncation radius cosh(m pi / 2) at which ``m * n`` cells along xi are exactly square."""
+    return math.cosh(0.5 * math.pi * m)
 
 
 def oblate_map(xi, eta):
@@ -73,9 +91,9 @@ def cells_along(R_out, n_eta):
     return max(2, round(xi_max / (0.5 * math.pi) * n_eta))
 
 
-def _build(path, R_out, n_eta, order):
+def _build(path, R_out, n_eta, order, n_xi=None):
     xi_max = math.acosh(R_out)
-    n_xi = cells_along(R_out, n_eta)
+    n_xi = cells_along(R_out, n_eta) if n_xi is None else n_xi
     with session("blister") as gmsh:
         geo = gmsh.model.geo
         corners = [geo.addPoint(0, 0, 0), geo.addPoint(xi_max, 0, 0),
