@@ -81,14 +81,16 @@ def moment_about_centre(s, nx, ny, nz, fx, fy, fz):
 
 
 @nb.njit(cache=True)
-def cell_cell_pair(ci, ni, li, cj, nj, lj, R, E0, Ec, d_core):
+def cell_cell_pair(ci, ni, li, cj, nj, lj, R, E0, Ec, d_core, with_energy=True):
     """Force on cell i from cell j (eq. 1) and the contact arclengths on both cells.
 
     Returns
     -------
     fx, fy, fz, s, t, energy, delta : float
         Force on i (j gets the opposite), arclengths ``s`` on i and ``t`` on j of the contact points
-        (moments ``s n_i x F`` and ``t n_j x (-F)``, eq. 2), pair energy and overlap ``2R - |d|``.
+        (moments ``s n_i x F`` and ``t n_j x (-F)``, eq. 2), pair energy (0 unless ``with_energy``:
+        time stepping needs no energies, and the power costs a sixth of a pair) and overlap
+        ``2R - |d|``.
     """
     s, t = segment_segment(ci[0], ci[1], ci[2], ni[0], ni[1], ni[2], 0.5 * li,
                            cj[0], cj[1], cj[2], nj[0], nj[1], nj[2], 0.5 * lj)
@@ -127,7 +129,8 @@ def cell_cell_pair(ci, ni, li, cj, nj, lj, R, E0, Ec, d_core):
     fx = mag * dx / dist
     fy = mag * dy / dist
     fz = mag * dz / dist
-    return fx, fy, fz, s, t, hertz_two_layer_energy(delta, R, E0, Ec, d_core), delta
+    energy = hertz_two_layer_energy(delta, R, E0, Ec, d_core) if with_energy else 0.0
+    return fx, fy, fz, s, t, energy, delta
 
 
 @nb.njit(cache=True)
@@ -154,7 +157,7 @@ def cell_cell_contact(ci, ni, li, cj, nj, lj, R, E0, Ec, d_core):
 
 
 @nb.njit(cache=True)
-def cell_gel_contact(ci, ni, li, xk, R, R_gel, E0, Ec, d_core, gamma):
+def cell_gel_contact(ci, ni, li, xk, R, R_gel, E0, Ec, d_core, gamma, with_energy=True):
     """Force and moment on a cell from one gel particle, eqs. (3)-(6); the particle gets -F.
 
     The overlap is ``R + R_gel - |d|`` with ``d`` from the particle centre to the closest point of the
@@ -163,6 +166,7 @@ def cell_gel_contact(ci, ni, li, xk, R, R_gel, E0, Ec, d_core, gamma):
     Returns
     -------
     fx, fy, fz, mx, my, mz, energy, delta : float
+        (energy 0 unless ``with_energy``)
     """
     s = point_segment(xk[0], xk[1], xk[2], ci[0], ci[1], ci[2], ni[0], ni[1], ni[2], 0.5 * li)
     dx = ci[0] + s * ni[0] - xk[0]
@@ -179,6 +183,8 @@ def cell_gel_contact(ci, ni, li, xk, R, R_gel, E0, Ec, d_core, gamma):
     fy = mag * dy / dist
     fz = mag * dz / dist
     mx, my, mz = moment_about_centre(s, ni[0], ni[1], ni[2], fx, fy, fz)
-    energy = (hertz_two_layer_energy(delta, R_eq, E0, Ec, d_core)
-              + cell_gel_adhesion_energy(delta, R_eq, gamma))
+    energy = 0.0
+    if with_energy:
+        energy = (hertz_two_layer_energy(delta, R_eq, E0, Ec, d_core)
+                  + cell_gel_adhesion_energy(delta, R_eq, gamma))
     return fx, fy, fz, mx, my, mz, energy, delta

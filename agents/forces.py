@@ -1,10 +1,10 @@
-"""Assembly of all forces and moments of a scene in two parallel loops over flat arrays.
+"""Assembly of all forces and moments of a scene in loops over flat arrays.
 
-Loop 1 (one iteration per cell): cell-cell contacts (eqs. 1-2), cell-gel contacts (eqs. 3-6) and the
-glass. Loop 2 (one iteration per mobile gel particle): cell-gel contacts seen from the particle, the
-springs and the glass. Each pair is evaluated from both sides, which doubles the contact arithmetic
-but lets every iteration write only its own row: no atomics, and the summation order (hence every
-bit of the result) is independent of the thread count.
+Every cell-cell pair (eqs. 1-2) and every cell-gel pair (eqs. 3-6) is evaluated once, into a pair
+buffer; then one loop per cell gathers its pairs in ascending order and adds the glass, and one loop
+per mobile gel particle gathers its cell-gel pairs and adds the springs and the glass. Every
+iteration writes only its own slots: no atomics, and the summation order (hence every bit of the
+result) is independent of the thread count.
 """
 
 import math
@@ -116,6 +116,14 @@ def _point_gap2(px, py, pz, cpos, cori, clen, i):
 
 
 @nb.njit(cache=True)
+def _grown(buf):
+    """A copy of ``buf`` with twice the capacity."""
+    out = np.empty(2 * buf.shape[0] + 16, dtype=buf.dtype)
+    out[:buf.shape[0]] = buf
+    return out
+
+
+@nb.njit(cache=True)
 def build_lists(cpos, cori, clen, gpos, mobile, R, R_gel, skin, use_lists):
     """Neighbour (Verlet) lists in CSR form, each row sorted ascending.
 
@@ -141,90 +149,100 @@ def build_lists(cpos, cori, clen, gpos, mobile, R, R_gel, skin, use_lists):
     if n == 0:
         return (cc_start, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), cg_start,
                 np.zeros(0, dtype=np.int64), np.zeros(nmob + 1, dtype=np.int64),
-                np.zeros(0, dtype=np.int64))
+                np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
     origin, h, shape = grid_for(cpos, clen, R, R_gel, False)
     h += skin
     cstart, corder = build_cell_list(cpos, origin, h, shape)
     g_origin, g_h, g_shape = grid_for(cpos, clen, R, R_gel, True)
     g_h += skin
     gstart_bins, gorder = build_cell_list(gpos, g_origin, g_h, g_shape)
-    cc_nbr = np.empty(0, dtype=np.int64)
-    cg_nbr = np.empty(0, dtype=np.int64)
-    for sweep in range(2):
-        if sweep == 1:
-            for i in range(n):
-                cc_start[i + 1] += cc_start[i]
-                cg_start[i + 1] += cg_start[i]
-            cc_nbr = np.empty(cc_start[n], dtype=np.int64)
-            cg_nbr = np.empty(cg_start[n], dtype=np.int64)
-        for i in range(n):
-            fill_cc = cc_start[i] if sweep == 1 else 0
-            fill_cg = cg_start[i] if sweep == 1 else 0
-            count_cc = 0
-            count_cg = 0
-            li = clen[i]
-            bi, bj, bk = bin_coords(cpos[i, 0], cpos[i, 1], cpos[i, 2], origin, h)
-            for a in range(27 if use_lists else 1):
+    # One pass (growable buffers instead of a counting sweep and a filling sweep), and each cell
+    # pair tested once (j > i), then mirrored: the list build cost half as much.
+    up_i = np.empty(16 * n, dtype=np.int64)
+    up_j = np.empty(16 * n, dtype=np.int64)
+    n_up = 0
+    cg_nbr = np.empty(8 * n, dtype=np.int64)
+    n_cg = 0
+    for i in range(n):
+        li = clen[i]
+        bi, bj, bk = bin_coords(cpos[i, 0], cpos[i, 1], cpos[i, 2], origin, h)
+        for a in range(27 if use_lists else 1):
+            if use_lists:
+                ii = bi + a % 3 - 1
+                jj = bj + (a // 3) % 3 - 1
+                kk = bk + a // 9 - 1
+                if (ii < 0 or jj < 0 or kk < 0 or ii >= shape[0] or jj >= shape[1]
+                        or kk >= shape[2]):
+                    continue
+                b = ii + shape[0] * (jj + shape[1] * kk)
+                c_lo, c_hi = cstart[b], cstart[b + 1]
+            else:
+                c_lo, c_hi = 0, n
+            for q in range(c_lo, c_hi):
+                j = corder[q] if use_lists else q
+                if j <= i:
+                    continue
                 if use_lists:
-                    ii = bi + a % 3 - 1
-                    jj = bj + (a // 3) % 3 - 1
-                    kk = bk + a // 9 - 1
-                    if (ii < 0 or jj < 0 or kk < 0 or ii >= shape[0] or jj >= shape[1]
-                            or kk >= shape[2]):
+                    reach = 0.5 * (li + clen[j]) + 2.0 * R + skin
+                    dx = cpos[i, 0] - cpos[j, 0]
+                    dy = cpos[i, 1] - cpos[j, 1]
+                    dz = cpos[i, 2] - cpos[j, 2]
+                    if dx * dx + dy * dy + dz * dz >= reach * reach:
                         continue
-                    b = ii + shape[0] * (jj + shape[1] * kk)
-                    c_lo, c_hi = cstart[b], cstart[b + 1]
-                else:
-                    c_lo, c_hi = 0, n
-                for q in range(c_lo, c_hi):
-                    j = corder[q] if use_lists else q
-                    if j == i:
+                    if _segment_gap2(cpos, cori, clen, i, j) >= (2.0 * R + skin) ** 2:
                         continue
-                    if use_lists:
-                        reach = 0.5 * (li + clen[j]) + 2.0 * R + skin
-                        dx = cpos[i, 0] - cpos[j, 0]
-                        dy = cpos[i, 1] - cpos[j, 1]
-                        dz = cpos[i, 2] - cpos[j, 2]
-                        if dx * dx + dy * dy + dz * dz >= reach * reach:
-                            continue
-                        # the lower index first, so that the decision (hence the list) is symmetric
-                        a_, b_ = (i, j) if i < j else (j, i)
-                        if _segment_gap2(cpos, cori, clen, a_, b_) >= (2.0 * R + skin) ** 2:
-                            continue
-                    if sweep == 1:
-                        cc_nbr[fill_cc + count_cc] = j
-                    count_cc += 1
-            bi, bj, bk = bin_coords(cpos[i, 0], cpos[i, 1], cpos[i, 2], g_origin, g_h)
-            for a in range((27 if use_lists else 1) if m > 0 else 0):
+                if n_up == up_i.shape[0]:
+                    up_i = _grown(up_i)
+                    up_j = _grown(up_j)
+                up_i[n_up] = i
+                up_j[n_up] = j
+                n_up += 1
+        bi, bj, bk = bin_coords(cpos[i, 0], cpos[i, 1], cpos[i, 2], g_origin, g_h)
+        for a in range((27 if use_lists else 1) if m > 0 else 0):
+            if use_lists:
+                ii = bi + a % 3 - 1
+                jj = bj + (a // 3) % 3 - 1
+                kk = bk + a // 9 - 1
+                if (ii < 0 or jj < 0 or kk < 0 or ii >= g_shape[0] or jj >= g_shape[1]
+                        or kk >= g_shape[2]):
+                    continue
+                b = ii + g_shape[0] * (jj + g_shape[1] * kk)
+                g_lo, g_hi = gstart_bins[b], gstart_bins[b + 1]
+            else:
+                g_lo, g_hi = 0, m
+            for q in range(g_lo, g_hi):
+                g = gorder[q] if use_lists else q
                 if use_lists:
-                    ii = bi + a % 3 - 1
-                    jj = bj + (a // 3) % 3 - 1
-                    kk = bk + a // 9 - 1
-                    if (ii < 0 or jj < 0 or kk < 0 or ii >= g_shape[0] or jj >= g_shape[1]
-                            or kk >= g_shape[2]):
+                    reach = 0.5 * li + R + R_gel + skin
+                    dx = cpos[i, 0] - gpos[g, 0]
+                    dy = cpos[i, 1] - gpos[g, 1]
+                    dz = cpos[i, 2] - gpos[g, 2]
+                    if dx * dx + dy * dy + dz * dz >= reach * reach:
                         continue
-                    b = ii + g_shape[0] * (jj + g_shape[1] * kk)
-                    g_lo, g_hi = gstart_bins[b], gstart_bins[b + 1]
-                else:
-                    g_lo, g_hi = 0, m
-                for q in range(g_lo, g_hi):
-                    g = gorder[q] if use_lists else q
-                    if use_lists:
-                        reach = 0.5 * li + R + R_gel + skin
-                        dx = cpos[i, 0] - gpos[g, 0]
-                        dy = cpos[i, 1] - gpos[g, 1]
-                        dz = cpos[i, 2] - gpos[g, 2]
-                        if dx * dx + dy * dy + dz * dz >= reach * reach:
-                            continue
-                        if (_point_gap2(gpos[g, 0], gpos[g, 1], gpos[g, 2], cpos, cori, clen, i)
-                                >= (R + R_gel + skin) ** 2):
-                            continue
-                    if sweep == 1:
-                        cg_nbr[fill_cg + count_cg] = g
-                    count_cg += 1
-            if sweep == 0:
-                cc_start[i + 1] = count_cc
-                cg_start[i + 1] = count_cg
+                    if (_point_gap2(gpos[g, 0], gpos[g, 1], gpos[g, 2], cpos, cori, clen, i)
+                            >= (R + R_gel + skin) ** 2):
+                        continue
+                if n_cg == cg_nbr.shape[0]:
+                    cg_nbr = _grown(cg_nbr)
+                cg_nbr[n_cg] = g
+                n_cg += 1
+        cg_start[i + 1] = n_cg
+    cg_nbr = cg_nbr[:n_cg].copy()
+    # the symmetric cell-cell list from the pairs i < j
+    for p in range(n_up):
+        cc_start[up_i[p] + 1] += 1
+        cc_start[up_j[p] + 1] += 1
+    for i in range(n):
+        cc_start[i + 1] += cc_start[i]
+    fill_cc = cc_start[:-1].copy()
+    cc_nbr = np.empty(cc_start[n], dtype=np.int64)
+    for p in range(n_up):
+        i = up_i[p]
+        j = up_j[p]
+        cc_nbr[fill_cc[i]] = j
+        fill_cc[i] += 1
+        cc_nbr[fill_cc[j]] = i
+        fill_cc[j] += 1
     _sort_rows(cc_start, cc_nbr)
     _sort_rows(cg_start, cg_nbr)
     # cc is symmetric (the range test is): mirror[q] is the slot of (j, i) in row j for (i, j) at q
@@ -255,13 +273,15 @@ def build_lists(cpos, cori, clen, gpos, mobile, R, R_gel, skin, use_lists):
         gc_start[p + 1] += gc_start[p]
     fill = gc_start[:-1].copy()
     gc_nbr = np.empty(gc_start[nmob], dtype=np.int64)
+    gc_src = np.empty(gc_start[nmob], dtype=np.int64)  # the slot of the same pair in cg
     for i in range(n):
         for q in range(cg_start[i], cg_start[i + 1]):
             p = slot[cg_nbr[q]]
             if p >= 0:
                 gc_nbr[fill[p]] = i
+                gc_src[fill[p]] = q
                 fill[p] += 1
-    return cc_start, cc_nbr, cc_mirror, cg_start, cg_nbr, gc_start, gc_nbr
+    return cc_start, cc_nbr, cc_mirror, cg_start, cg_nbr, gc_start, gc_nbr, gc_src
 
 
 @nb.njit(cache=True)
@@ -305,8 +325,8 @@ def lists_still_valid(cpos, cori, clen, gpos, mobile, ref_cpos, ref_cori, ref_cl
 
 
 def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,
-                    cc_start, cc_nbr, cc_mirror, cg_start, cg_nbr, gc_start, gc_nbr, fc, mc, fg, area,
-                    energies):
+                    cc_start, cc_nbr, cc_mirror, cg_start, cg_nbr, gc_start, gc_nbr, gc_src, fc, mc, fg,
+                    area, energies):
     """Forces ``fc`` and moments ``mc`` on cells, forces ``fg`` on mobile gel particles, glass contact
     areas ``area`` of cells, and the energies [cell-cell, cell-gel, cell-glass, springs, gel-glass].
 
@@ -319,8 +339,9 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
     kp : packed parameters (:func:`pack`).
     cc_*, cg_*, gc_* : neighbour lists from :func:`build_lists` (supersets of the pairs in range).
     fc, mc, fg, area, energies : outputs, overwritten (rows of ``fg`` of non-mobile particles are
-    not touched).
+    not touched). An ``energies`` of length 0 skips the contact energies (time stepping needs none).
     """
+    with_energy = energies.shape[0] > 0
     n = cpos.shape[0]
     R = kp[K_R]
     d_core = kp[K_DCORE]
@@ -353,7 +374,7 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
                 continue
             nj = cori[j]
             fx, fy, fz, s, t, energy, delta = cell_cell_pair(ci, ni, li, cpos[j], nj, clen[j], R,
-                                                             E0, Ec, d_core)
+                                                             E0, Ec, d_core, with_energy)
             mx, my, mz = moment_about_centre(s, ni[0], ni[1], ni[2], fx, fy, fz)
             ux, uy, uz = moment_about_centre(t, nj[0], nj[1], nj[2], -fx, -fy, -fz)
             pair[q, 0] = fx
@@ -366,6 +387,8 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
             pair[q, 7] = uy
             pair[q, 8] = uz
             pair[q, 9] = energy
+    # each cell-gel pair once, from the cell; the particles gather their slots (gc_src) below
+    cg_force = np.empty((cg_nbr.shape[0], 3))
     for i in nb.prange(n):
         ci = cpos[i]
         ni = cori[i]
@@ -403,8 +426,14 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
             dy = ci[1] - gpos[g, 1]
             dz = ci[2] - gpos[g, 2]
             if dx * dx + dy * dy + dz * dz >= reach * reach:
+                cg_force[q, 0] = 0.0
+                cg_force[q, 1] = 0.0
+                cg_force[q, 2] = 0.0
                 continue
-            r = cell_gel_contact(ci, ni, li, gpos[g], R, R_gel, E0, Ec, d_core, gamma)
+            r = cell_gel_contact(ci, ni, li, gpos[g], R, R_gel, E0, Ec, d_core, gamma, with_energy)
+            cg_force[q, 0] = r[0]
+            cg_force[q, 1] = r[1]
+            cg_force[q, 2] = r[2]
             fx += r[0]
             fy += r[1]
             fz += r[2]
@@ -435,17 +464,10 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
         fy = 0.0
         fz = 0.0
         for q in range(gc_start[p], gc_start[p + 1]):
-            i = gc_nbr[q]
-            reach = 0.5 * clen[i] + R + R_gel
-            dx = cpos[i, 0] - xg[0]
-            dy = cpos[i, 1] - xg[1]
-            dz = cpos[i, 2] - xg[2]
-            if dx * dx + dy * dy + dz * dz >= reach * reach:
-                continue
-            r = cell_gel_contact(cpos[i], cori[i], clen[i], xg, R, R_gel, E0, Ec, d_core, gamma)
-            fx -= r[0]
-            fy -= r[1]
-            fz -= r[2]
+            r = gc_src[q]
+            fx -= cg_force[r, 0]
+            fy -= cg_force[r, 1]
+            fz -= cg_force[r, 2]
         es = 0.0
         for s in range(gstart[g], gstart[g + 1]):
             j = gnbr[s]
@@ -473,11 +495,12 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
         fg[g, 2] = fz + up
         e_spring[p] = es
         e_wall[p] = ew + eu
-    energies[0] = e_cc.sum()
-    energies[1] = e_cg.sum()
-    energies[2] = e_glass.sum()
-    energies[3] = e_spring.sum()
-    energies[4] = e_wall.sum()
+    if with_energy:
+        energies[0] = e_cc.sum()
+        energies[1] = e_cg.sum()
+        energies[2] = e_glass.sum()
+        energies[3] = e_spring.sum()
+        energies[4] = e_wall.sum()
 
 
 # The same loops compiled twice: threads pay off only for large scenes (benchmarks/agents_parallel.py

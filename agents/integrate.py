@@ -91,7 +91,7 @@ def packed_rate_kernel(y, clen, gwork, mobile, bonded, anchor, gstart, gnbr, gk,
     area = np.zeros(n)
     assemble_lists_serial(pos, ori, clen, gwork, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,
                           lists[0], lists[1], lists[2], lists[3], lists[4], lists[5], lists[6],
-                          fc, mc, fg, area, energies)
+                          lists[7], fc, mc, fg, area, energies)
     cell_velocities(fc, mc, area, clen, mp[0], mp[1], mp[2], mp[3], vc, wc)
     for i in range(n):
         for d in range(3):
@@ -142,6 +142,9 @@ class Dynamics:
         self.use_lists = True
         self.parallel = None  # None: by scene size (agents.forces.PARALLEL_ABOVE)
         self.energies = np.zeros(5)
+        # energies in packed_rate only on request: the steps never use them (forces are the same bits)
+        self.track_energies = False
+        self._no_energies = np.zeros(0)
         self.evaluations = 0
         # Verlet lists: rebuilt when something moved or grew by more than the skin allows; the
         # forces do not depend on when they were built (agents.forces.build_lists)
@@ -214,14 +217,15 @@ class Dynamics:
                                 mobile)
             ref = self._ref
         args = (clen, gwork, mobile, bonded, self.anchor, start, nbr, k, rest, self.kp, self._mp)
+        energies = self.energies if self.track_energies else self._no_energies
         if not packed_rate_kernel(y, *args, self._lists, ref[0], ref[4], ref[1], ref[2], self.skin,
-                                  f, vc, wc, vg, self.energies):
+                                  f, vc, wc, vg, energies):
             # gwork's mobile rows now hold y's gel positions
             self._refresh_lists(y[:3 * n].reshape(n, 3), y[3 * n:6 * n].reshape(n, 3), clen, gwork,
                                 mobile)
             ref = self._ref
             ok = packed_rate_kernel(y, *args, self._lists, ref[0], ref[4], ref[1], ref[2], self.skin,
-                                    f, vc, wc, vg, self.energies)
+                                    f, vc, wc, vg, energies)
             assert ok
         self.evaluations += 1
         return f, (vc, wc, vg)
