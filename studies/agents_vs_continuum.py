@@ -1,0 +1,252 @@
+"""Agent-based colonies against the continuum energy model, for a soft and a stiff gel.
+
+    python -m studies.agents_vs_continuum --out DIR [--generations G] [--seed S] [--quick]
+
+For each gel the agent model (:mod:`agents`) grows a colony from one cell to ``2**G`` cells under the
+particle gel; its time series gives the basal radius r_b, the contact angle theta and the biofilm
+volume V (sum of the cell volumes). The agent parameters are mapped onto the dimensionless groups
+of the growth model eq. (14) (:mod:`continuum.parameters`):
+
+* gel stiffness -> mu: the particle gel is an isotropic lattice with Poisson's ratio 1/4, so
+  ``mu = E / (2 (1 + 1/4)) = E / 2.5`` (docs/agents.md, "Gel particles");
+* gel-glass adhesion -> Gamma: the agents' ``Gamma`` (pN/um) is the same energy per area, 1 pN/um =
+  1e-6 N/m; the initial defect r_i is the same (the bottom layer is unbonded inside r < r_i);
+* eta_ABS -> eta: the agents' basal friction per contact area (pN h/um^3, 1 Pa s/m = 1/3.6e9 of it);
+* g: the agents' mean volume growth rate.
+
+Hence ``H = eta g r_i^2 / (4 Gamma)`` and ``M = 3 mu r_i / (2 pi Gamma)``, and the continuum model is
+integrated to the agents' final volume (in units of r_i^3) with the shipped energy-function table.
+The soft gel is 0.5 % agarose and the stiff one 2 % (mu from the agarose law), with E = 2.5 mu.
+
+Outputs in ``--out``: ``agents_vs_continuum.png`` (r_b(V) and theta(V), both gels, both models),
+``agents_vs_continuum.csv`` (every compared point) and ``agents_vs_continuum.json`` (mapping,
+final values, the differences and whether the stiff gel is flatter in each model). ``--quick``
+grows only 3 generations (seconds; used by the tests). Only public APIs are used.
+"""
+
+import argparse
+import csv
+import json
+import math
+import os
+import tempfile
+import time
+
+import numpy as np
+
+from agents.params import N_PER_M, PA_S_PER_M, AgentParams
+from agents.simulation import Simulation
+from continuum import growth
+from continuum.energy_function import load_default
+from continuum.parameters import agarose_modulus, friction_number, modulus_number
+
+HOUR = 3600.0
+UM = 1.0e-6
+#: Poisson's ratio of the particle gel (central-force simple-cubic lattice, docs/agents.md).
+LATTICE_POISSON = 0.25
+#: The two gels compared (agarose percent); mu from the agarose law of the seed.
+GELS = {"soft": 0.5, "stiff": 2.0}
+QUICK_GENERATIONS = 3
+
+
+def gel_youngs_modulus(mu):
+    """Young's modulus (Pa) of the particle gel with shear modulus ``mu``: E = 2 (1 + nu) mu."""
+    return 2.0 * (1.0 + LATTICE_POISSON) * mu
+
+
+def dimensionless_groups(params):
+    """H, M and the SI values behind them for :class:`agents.params.AgentParams` ``params``.
+
+    Returns
+    -------
+    dict
+        ``H``, ``M``, ``mu_Pa``, ``eta_Pa_s_per_m``, ``g_per_s``, ``r_i_m``, ``Gamma_N_per_m``.
+    """
+    mu = params.gel_E / (2.0 * (1.0 + LATTICE_POISSON))
+    eta = params.eta / PA_S_PER_M
+    g = params.growth_rate / HOUR
+    r_i = params.r_i * UM
+    Gamma = params.Gamma / N_PER_M
+    return {"H": friction_number(eta, g, r_i, Gamma), "M": modulus_number(mu, r_i, Gamma),
+            "mu_Pa": mu, "eta_Pa_s_per_m": eta, "g_per_s": g, "r_i_m": r_i,
+            "Gamma_N_per_m": Gamma}
+
+
+def run_agents(params, generations, seed, out=None):
+    """Grow one colony; return its time series as arrays (V, r_b, theta, ...) and the summary."""
+    sim = Simulation(params, generations=generations, seed=seed, out=out, output_interval=0.1)
+    cpu = time.process_time()
+    summary = sim.run()
+    summary["cpu_seconds"] = time.process_time() - cpu
+    rows = sim.clock.series
+    cols = {k: np.array([r[k] for r in rows], dtype=float)
+            for k in ("t_h", "N", "volume_um3", "r_b_um", "height_um", "theta_deg",
+                      "debonded_radius_um", "max_overlap_over_R")}
+    return cols, summary
+
+
+def continuum_at(H, M, V_tilde, ef):
+    """r_b / r_i and theta (deg) of eq. (14) at the dimensionless volumes ``V_tilde``; the
+    trajectory's summary (regime, onset V*)."""
+    V_tilde = np.asarray(V_tilde, dtype=float)
+    traj = growth.integrate(H, M, float(V_tilde.max()) * 1.0001, ef=ef)
+    lv = np.log(traj.V)
+    r_b = np.exp(np.interp(np.log(V_tilde), lv, np.log(traj.r_b)))
+    theta = np.degrees(np.interp(np.log(V_tilde), lv, traj.theta))
+    return r_b, theta, traj.summary(), traj
+
+
+def compare(generations, seed, out, progress=print):
+    """Run both gels through both models; write the figure, CSV and JSON; return the result dict."""
+    ef = load_default()
+    result = {"generations": generations, "seed": seed, "gels": {}}
+    series = {}
+    for name, percent in GELS.items():
+        mu = agarose_modulus(percent)
+        params = AgentParams(gel_E=gel_youngs_modulus(mu)).validate()
+        groups = dimensionless_groups(params)
+        t0 = time.perf_counter()
+        cols, summary = run_agents(params, generations, seed,
+                                   out=os.path.join(out, f"agents_{name}"))
+        wall = time.perf_counter() - t0
+        r_i = params.r_i
+        # compare where the colony has a contact line: from 4 cells on (a single cell has no dome)
+        keep = (cols["N"] >= 4) & (cols["r_b_um"] > 0) & (cols["volume_um3"] > 0)
+        V_tilde = cols["volume_um3"][keep] / r_i ** 3
+        rb_agent = cols["r_b_um"][keep] / r_i
+        th_agent = cols["theta_deg"][keep]
+        rb_cont, th_cont, csum, _ = continuum_at(groups["H"], groups["M"], V_tilde, ef)
+        series[name] = {"V": V_tilde, "rb_agent": rb_agent, "th_agent": th_agent,
+                        "rb_cont": rb_cont, "th_cont": th_cont, "N": cols["N"][keep],
+                        "debonded": cols["debonded_radius_um"][keep] / r_i}
+        # a continuum curve on a fine grid for the figure
+        V_fine = np.geomspace(V_tilde.min(), V_tilde.max(), 200)
+        rbf, thf, _, _ = continuum_at(groups["H"], groups["M"], V_fine, ef)
+        series[name].update({"V_fine": V_fine, "rb_fine": rbf, "th_fine": thf})
+        result["gels"][name] = {
+            "agarose_percent": percent, "gel_E_Pa": params.gel_E, **groups,
+            "cells": summary["cells"], "V_final_over_ri3": float(V_tilde[-1]),
+            "agents": {"r_b_over_ri": float(rb_agent[-1]), "theta_deg": float(th_agent[-1]),
+                       "debonded_radius_over_ri": float(series[name]["debonded"][-1]),
+                       "max_overlap_over_R": summary["max_overlap_over_R"],
+                       "steps": summary["steps"], "seconds": wall,
+                       "cpu_seconds": summary["cpu_seconds"]},
+            "continuum": {"r_b_over_ri": float(rb_cont[-1]), "theta_deg": float(th_cont[-1]),
+                          "regime": csum["regime"],
+                          "V_star_over_ri3": (None if math.isnan(csum["V_star"])
+                                              else float(csum["V_star"]))},
+            "difference_agents_minus_continuum": {
+                "r_b_over_ri_final": float(rb_agent[-1] - rb_cont[-1]),
+                "theta_deg_final": float(th_agent[-1] - th_cont[-1]),
+                "theta_deg_rms": float(np.sqrt(np.mean((th_agent - th_cont) ** 2))),
+                "r_b_relative_rms": float(np.sqrt(np.mean((rb_agent / rb_cont - 1.0) ** 2)))},
+        }
+        progress(f"{name}: E = {params.gel_E:.4g} Pa, H = {groups['H']:.3g}, M = {groups['M']:.3g}; "
+                 f"{summary['cells']} cells, V = {V_tilde[-1]:.3g} r_i^3: agents r_b = "
+                 f"{rb_agent[-1]:.3g} r_i, theta = {th_agent[-1]:.1f} deg; continuum r_b = "
+                 f"{rb_cont[-1]:.3g} r_i, theta = {th_cont[-1]:.1f} deg ({csum['regime']}); "
+                 f"{wall:.0f} s")
+    # flatter = smaller contact angle, at the largest volume both colonies reached
+    V_common = min(series[k]["V"].max() for k in series)
+    flatter = {}
+    for model, key in (("agents", "th_agent"), ("continuum", "th_cont")):
+        th = {k: float(np.interp(math.log(V_common), np.log(series[k]["V"]), series[k][key]))
+              for k in series}
+        flatter[model] = {"V_over_ri3": V_common, "theta_soft_deg": th["soft"],
+                          "theta_stiff_deg": th["stiff"],
+                          "stiff_flatter": bool(th["stiff"] < th["soft"])}
+    result["stiff_flatter_than_soft"] = flatter
+    os.makedirs(out, exist_ok=True)
+    _write_csv(os.path.join(out, "agents_vs_continuum.csv"), series)
+    _write_json(os.path.join(out, "agents_vs_continuum.json"), result)
+    _figure(os.path.join(out, "agents_vs_continuum.png"), series, result)
+    return result
+
+
+def _atomic(path, write):
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=folder)
+    try:
+        with os.fdopen(fd, "w", newline="") as fh:
+            write(fh)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _write_csv(path, series):
+    def write(fh):
+        w = csv.writer(fh)
+        w.writerow(["gel", "cells", "V_over_ri3", "r_b_agents_over_ri", "r_b_continuum_over_ri",
+                    "theta_agents_deg", "theta_continuum_deg", "debonded_radius_agents_over_ri"])
+        for name, s in series.items():
+            for i in range(len(s["V"])):
+                w.writerow([name, int(s["N"][i])] + [repr(float(s[k][i])) for k in
+                           ("V", "rb_agent", "rb_cont", "th_agent", "th_cont", "debonded")])
+    _atomic(path, write)
+
+
+def _write_json(path, result):
+    _atomic(path, lambda fh: json.dump(result, fh, indent=1))
+
+
+def _figure(path, series, result):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+    colours = {"soft": "tab:blue", "stiff": "tab:red"}
+    for name, s in series.items():
+        g = result["gels"][name]
+        label = f"{name} ({g['agarose_percent']} %, M = {g['M']:.2g}, H = {g['H']:.2g})"
+        c = colours[name]
+        ax1.plot(s["V"], s["rb_agent"], "o", ms=3, color=c, alpha=0.6, label=f"agents, {label}")
+        ax1.plot(s["V_fine"], s["rb_fine"], "-", color=c, label=f"continuum, {name}")
+        ax2.plot(s["V"], s["th_agent"], "o", ms=3, color=c, alpha=0.6, label=f"agents, {name}")
+        ax2.plot(s["V_fine"], s["th_fine"], "-", color=c, label=f"continuum, {name}")
+    for ax in (ax1, ax2):
+        ax.set_xscale("log")
+        ax.set_xlabel("biofilm volume V / r_i^3")
+    ax1.set_yscale("log")
+    ax1.set_ylabel("basal radius r_b / r_i")
+    ax2.set_ylabel("contact angle theta (deg)")
+    ax2.axhline(90.0, color="0.7", lw=0.8)
+    ax1.legend(fontsize=6)
+    ax2.legend(fontsize=6)
+    fig.suptitle(f"agents ({result['generations']} generations, seed {result['seed']}) "
+                 "against the energy model eq. (14)", fontsize=9)
+    fig.tight_layout()
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".png", dir=folder)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=130)
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=os.path.join("out", "agents_vs_continuum"))
+    ap.add_argument("--generations", type=int, default=8)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--quick", action="store_true",
+                    help=f"{QUICK_GENERATIONS} generations only (for tests)")
+    args = ap.parse_args(argv)
+    generations = QUICK_GENERATIONS if args.quick else args.generations
+    result = compare(generations, args.seed, args.out)
+    for model, f in result["stiff_flatter_than_soft"].items():
+        print(f"{model}: theta soft {f['theta_soft_deg']:.1f} deg, stiff {f['theta_stiff_deg']:.1f} deg "
+              f"at V = {f['V_over_ri3']:.3g} r_i^3: stiff flatter = {f['stiff_flatter']}")
+    return result
+
+
+if __name__ == "__main__":
+    main()
