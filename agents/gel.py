@@ -273,9 +273,27 @@ def near_cells(gpos, candidates, cpos, cori, clen, distance):
         origin[d] = lo - h
         shape[d] = int(math.ceil((hi - lo + 2.0 * h) / h)) + 1
     start, order = _bins(cpos, origin, h, shape)
+    # bounding box of the centre lines grown by ``distance``: a particle outside it is farther than
+    # ``distance`` from every cell, so it is rejected without visiting bins (most of a large gel box
+    # lies outside; the particles inside get the same test as before, so the answer is the same)
+    box_lo = np.empty(3)
+    box_hi = np.empty(3)
+    for d in range(3):
+        lo = cpos[0, d]
+        hi = cpos[0, d]
+        for i in range(n):
+            reach = 0.5 * clen[i] * abs(cori[i, d])
+            lo = min(lo, cpos[i, d] - reach)
+            hi = max(hi, cpos[i, d] + reach)
+        # (1e-9 um of slack against rounding in the distance below)
+        box_lo[d] = lo - distance - 1.0e-9
+        box_hi[d] = hi + distance + 1.0e-9
     hit = np.zeros(candidates.shape[0], dtype=np.bool_)
     for p in range(candidates.shape[0]):
         x = gpos[candidates[p]]
+        if (x[0] <= box_lo[0] or x[0] >= box_hi[0] or x[1] <= box_lo[1] or x[1] >= box_hi[1]
+                or x[2] <= box_lo[2] or x[2] >= box_hi[2]):
+            continue
         bi = int(math.floor((x[0] - origin[0]) / h))
         bj = int(math.floor((x[1] - origin[1]) / h))
         bk = int(math.floor((x[2] - origin[2]) / h))
