@@ -39,6 +39,21 @@ def element(mesh, family, degree, shape=None, discontinuous=False):
                              discontinuous=discontinuous)
 
 
+def enriched_vector_element(mesh, degree, bubble_degree, dim):
+    """Vector Lagrange element of ``degree`` enriched with the cell bubble of ``bubble_degree``."""
+    if LEGACY:
+        cell = mesh.ufl_cell()
+        scalar = ufl.EnrichedElement(ufl.FiniteElement("CG", cell, degree),
+                                     ufl.FiniteElement("Bubble", cell, bubble_degree))
+        return ufl.VectorElement(scalar, dim=dim)
+    import basix.ufl
+
+    cell = mesh.basix_cell()
+    scalar = basix.ufl.enriched_element([basix.ufl.element("Lagrange", cell, degree),
+                                         basix.ufl.element("Bubble", cell, bubble_degree)])
+    return basix.ufl.blocked_element(scalar, shape=(dim,))
+
+
 def mixed_element(elements):
     """A mixed element of the given sub-elements (e.g. Taylor-Hood)."""
     if LEGACY:

@@ -89,6 +89,9 @@ class Blister:
     xi_cells : int, optional
         Cells along xi at level 0 (default: nearest to square cells; see
         :func:`meshes.blister.blister_msh`).
+    bubble : bool
+        Enrich the displacement with the cubic cell bubble (with ``pressure="dg1"``: the stable
+        P2+ / P1disc pair of Crouzeix and Raviart).
     pressure : {"continuous", "dg0", "dg1"}
         Pressure space: continuous P(degree-1) (Taylor-Hood, default, most accurate per dof) or
         discontinuous P0 / P1. The discontinuous P1 pressure does not show the crack-tip instability
@@ -101,7 +104,7 @@ class Blister:
 
     def __init__(self, level=DEFAULT_LEVEL, R_out=DEFAULT_R_OUT, nu=0.5, degree=2,
                  quadrature_degree=4, cells_per_quarter=CELLS_PER_QUARTER, geometry_order=2,
-                 pressure="continuous", comm=MPI.COMM_WORLD, xi_cells=None):
+                 pressure="continuous", comm=MPI.COMM_WORLD, xi_cells=None, bubble=False):
         self.xi_cells = xi_cells
         self.nu = check_nu(nu)
         self.level = validate.integer("level", level, minimum=0)
@@ -112,7 +115,8 @@ class Blister:
         path = comm.bcast(str(path) if path is not None else None, root=0)
         self.mesh, _, self.facets = load(path, comm)
         mesh = self.mesh
-        P2 = dfx.element(mesh, "Lagrange", degree, shape=(2,))
+        P2 = (dfx.enriched_vector_element(mesh, degree, 3, 2) if bubble else
+              dfx.element(mesh, "Lagrange", degree, shape=(2,)))
         P1 = (dfx.element(mesh, "Lagrange", degree - 1) if pressure == "continuous" else
               dfx.element(mesh, "DG", int(pressure[-1]), discontinuous=True))
         self.W = dfx.function_space(mesh, dfx.mixed_element([P2, P1]))
@@ -278,7 +282,10 @@ class Blister:
             history.append((energy_error, volume_error))
             self._update(self.a)
             self.P.value = float(self.P.value) + dP
-            if volume_error <= vtol and energy_error <= etol:
+            # converged, unless the final correction inverted an element (then the next iteration
+            # backtracks it like any other step)
+            if (volume_error <= vtol and energy_error <= etol
+                    and np.isfinite(self.scalar("energy"))):
                 self.V = V_target
                 self._tangent = (self.b.copy(), gb)
                 self._converged()

@@ -18,10 +18,16 @@ Outside the table:
 * ``x < x_min``: the exact linear-elastic (Sneddon) asymptote of REFERENCE.md, f -> 3/4 x^2,
   p -> 3/2 x, F -> 3/4 x^2, h -> 3 x / (2 pi), multiplied by (1 + c_q x) with c_q chosen per
   quantity so that q is continuous at x_min; the correction vanishes as x -> 0.
-* ``x > x_max``: F = a x^b and h = a_h x^(b_h), with the exponents b, b_h fitted (least squares in
-  log-log) to the last ``TAIL_POINTS`` table points and the prefactors set so that F and h are
-  continuous at x_max. f follows from F by integrating (f / x)' = F / x^2 from x_max (so the
-  identity F = x f' - f holds exactly in the tail) and p = (f + F) / x.
+* ``x > x_max``: if the table's header carries the fitted large-x asymptote
+  (``# asymptote f = p_inf x - 2 c x^(1/2) + d: p_inf=... c=... d=...``, written by ``biofilm
+  f-table``), f = p_inf x - 2 c x^(1/2) + d + k x + e, p = p_inf - c x^(-1/2) + k,
+  F = c x^(1/2) - d - e, with the two constants k, e (far below the fit's uncertainty) making f and F
+  continuous at x_max; F = x f' - f holds exactly. Without it: F = a x^b and h = a_h x^(b_h), with
+  the exponents b, b_h fitted (least squares in log-log) to the last ``TAIL_POINTS`` table points
+  and the prefactors set so that F and h are continuous at x_max; f follows from F by integrating
+  (f / x)' = F / x^2 from x_max and p = (f + F) / x. h always uses the power law.
+  ``kernel_data`` (for compiled evaluators) gives the power law a x^b; with an asymptote its a, b
+  match F and its slope at x_max.
 """
 
 import bisect
@@ -29,6 +35,7 @@ import csv
 import functools
 import math
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -93,7 +100,7 @@ class EnergyFunction:
         Fitted large-x exponent of F (the seed predicts 1/2).
     """
 
-    def __init__(self, x, f, p, F, h, err_f=None, *, source="arrays", comments=()):
+    def __init__(self, x, f, p, F, h, err_f=None, *, source="arrays", comments=(), asymptote=None):
         x = np.asarray(x, dtype=float)
         cols = {"f": f, "p": p, "F": F, "h": h}
         cols = {k: np.asarray(v, dtype=float) for k, v in cols.items()}
@@ -127,6 +134,19 @@ class EnergyFunction:
         self.a_tail_h = float(cols["h"][-1]) / self.x_max ** self.b_tail_h
         self._f_over_x_max = float(cols["f"][-1]) / self.x_max
         self._lerr = np.log(np.maximum(err, 0.0) / cols["f"] + 1e-300)
+        self.asymptote = None
+        if asymptote is not None:
+            a = {k: float(asymptote[k]) for k in ("p_inf", "c", "d")}
+            xm = self.x_max
+            f_a = a["p_inf"] * xm - 2 * a["c"] * math.sqrt(xm) + a["d"]
+            F_a = a["c"] * math.sqrt(xm) - a["d"]
+            a["e"] = F_a - float(cols["F"][-1])
+            a["k"] = (float(cols["f"][-1]) - f_a - a["e"]) / xm
+            self.asymptote = a
+            # the compiled evaluators' power law, tangent to F at x_max
+            F_m = float(cols["F"][-1])
+            self.b_tail = 0.5 * a["c"] * math.sqrt(xm) / F_m
+            self.a_tail = F_m / xm ** self.b_tail
 
     # ----------------------------------------------------------------- constructors
     @classmethod
@@ -186,7 +206,7 @@ class EnergyFunction:
         data = np.array(rows)
         cols = dict(zip(wanted, data.T))
         return cls(cols["x"], cols["f"], cols["p"], cols["F"], cols["h"], cols.get("err_f"),
-                   source=str(path), comments=comments)
+                   source=str(path), comments=comments, asymptote=parse_asymptote(comments))
 
     # ----------------------------------------------------------------- evaluation
     def _eval(self, name, x):
@@ -204,6 +224,16 @@ class EnergyFunction:
         return out.item() if scalar else out
 
     def _tail(self, name, x):
+        if name == "h":
+            return self.a_tail_h * x ** self.b_tail_h
+        a = self.asymptote
+        if a is not None:
+            s = np.sqrt(x)
+            if name == "F":
+                return a["c"] * s - a["d"] - a["e"]
+            if name == "p":
+                return a["p_inf"] - a["c"] / s + a["k"]
+            return (a["p_inf"] + a["k"]) * x - 2 * a["c"] * s + a["d"] + a["e"]
         F = self.a_tail * x ** self.b_tail
         if name == "F":
             return F
@@ -245,7 +275,10 @@ class EnergyFunction:
             c = self._c_small["F"]
             out[lo] = 1.5 * x[lo] + 2.25 * c * x[lo] ** 2
         if hi.any():
-            out[hi] = self.b_tail * self.a_tail * x[hi] ** (self.b_tail - 1.0)
+            if self.asymptote is not None:
+                out[hi] = 0.5 * self.asymptote["c"] / np.sqrt(x[hi])
+            else:
+                out[hi] = self.b_tail * self.a_tail * x[hi] ** (self.b_tail - 1.0)
         return out.item() if scalar else out
 
     def err_f(self, x):
@@ -271,7 +304,11 @@ class EnergyFunction:
         Fmax = float(self.table["F"][-1])
         for i, target in enumerate(v):
             if target >= Fmax:
-                out[i] = (target / self.a_tail) ** (1.0 / self.b_tail)
+                a = self.asymptote
+                if a is not None:  # c sqrt(x) - d - e = target
+                    out[i] = ((target + a["d"] + a["e"]) / a["c"]) ** 2
+                else:
+                    out[i] = (target / self.a_tail) ** (1.0 / self.b_tail)
                 continue
             lt = math.log(target)
 
@@ -295,6 +332,10 @@ class EnergyFunction:
             c = self._c_small["F"]
             return 0.75 * x * x * (1.0 + c * x), 1.5 * x + 2.25 * c * x * x
         if x > self.x_max:
+            a = self.asymptote
+            if a is not None:
+                s = math.sqrt(x)
+                return a["c"] * s - a["d"] - a["e"], 0.5 * a["c"] / s
             F = self.a_tail * x ** self.b_tail
             return F, self.b_tail * F / x
         lx = math.log(x)
@@ -323,6 +364,21 @@ class EnergyFunction:
     def __repr__(self):
         return (f"EnergyFunction(source={self.source!r}, n={self.x_table.size}, "
                 f"x in [{self.x_min:g}, {self.x_max:g}], F ~ x^{self.b_tail:.3f} beyond)")
+
+
+_ASYMPTOTE = re.compile(r"^#\s*asymptote\b.*?p_inf=(\S+)\s+c=(\S+)\s+d=(\S+)")
+
+
+def parse_asymptote(comments):
+    """The large-x asymptote {p_inf, c, d} from a table's ``# asymptote ...`` line, or None."""
+    for line in comments:
+        m = _ASYMPTOTE.match(line)
+        if m:
+            try:
+                return dict(zip(("p_inf", "c", "d"), map(float, m.groups())))
+            except ValueError:
+                raise ValueError(f"unparsable asymptote line: {line!r}") from None
+    return None
 
 
 def _as_positive(x):

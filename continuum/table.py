@@ -45,12 +45,13 @@ def default_x(x_min=1e-4, x_max=1e3, n=43):
 
 
 def fem_path(xs, level, nu=0.5, R_out=None, comm=MPI.COMM_SELF, progress=None, start=None,
-             cells_per_quarter=None, xi_cells=None, pressure="continuous", measure=None):
+             cells_per_quarter=None, xi_cells=None, pressure="continuous", measure=None,
+             bubble=False):
     """Solve along the sorted x values on one level; stop at the first x the FEM cannot reach.
 
     With ``start``, the volume is first walked (adaptively, recording nothing) to ``start``: this is
     how a rank takes up a chunk of the table in the middle of the path. ``cells_per_quarter``,
-    ``xi_cells`` and ``pressure`` select the mesh family and element (defaults: those of
+    ``xi_cells``, ``pressure`` and ``bubble`` select the mesh family and element (defaults: those of
     :class:`continuum.blister.Blister`); ``measure(problem)``, if given, returns a dict of extra
     values recorded with each row.
 
@@ -65,7 +66,7 @@ def fem_path(xs, level, nu=0.5, R_out=None, comm=MPI.COMM_SELF, progress=None, s
 
     problem = Blister(level=level, nu=nu, R_out=R_out or DEFAULT_R_OUT, comm=comm,
                       cells_per_quarter=cells_per_quarter or CELLS_PER_QUARTER, xi_cells=xi_cells,
-                      pressure=pressure)
+                      pressure=pressure, bubble=bubble)
     rows, failure = [], None
     measure = measure(problem) if measure is not None else None
     try:
@@ -188,16 +189,17 @@ def _extend_with_fit(table, x_missing, summary):
     summary["asymptotic_fit"] = fit
 
 
-def write_csv(path, table, header_lines):
+def write_csv(path, table, header_lines, columns=None):
     """Write the table to ``path`` atomically (temporary file in the same directory, then rename)."""
+    COLUMNS_ = columns or COLUMNS
     buffer = io.StringIO()
     for line in header_lines:
         buffer.write(f"# {line}\n")
-    writer = csv.DictWriter(buffer, fieldnames=COLUMNS, lineterminator="\n")
+    writer = csv.DictWriter(buffer, fieldnames=COLUMNS_, lineterminator="\n")
     writer.writeheader()
     for row in table:
         writer.writerow({k: (repr(float(row[k])) if isinstance(row[k], (float, np.floating)) else row[k])
-                         for k in COLUMNS})
+                         for k in COLUMNS_})
     directory = os.path.dirname(os.path.abspath(path))
     os.makedirs(directory, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=directory, prefix=".tmp-", suffix=".csv")
@@ -214,9 +216,14 @@ def write_csv(path, table, header_lines):
 # ------------------------------------------------------------------------------------------------
 # Extrapolated table (the shipped default): several Taylor-Hood meshes of one similar family
 # ------------------------------------------------------------------------------------------------
-#: Cells a quarter (eta in [0, pi/2]) of the Taylor-Hood meshes whose values are extrapolated to zero
-#: cell size. Finer Taylor-Hood meshes stop at the crack-tip instability (10 cells near x = 0.6).
-CELLS = (4, 5, 6, 7, 8, 9)
+#: Element pair and cells a quarter (eta in [0, pi/2]) of the meshes whose values are extrapolated to
+#: zero cell size (docs/benchmarks.md: the Pareto front). P2 enriched with the cubic bubble and a
+#: discontinuous P1 pressure is stable on these meshes to x = 1000 (14 cells inverts an element at
+#: x = 158, so it is not used); Taylor-Hood stops at the crack-tip instability beyond 9 cells.
+ELEMENT = "p2+p1disc"
+CELLS = (8, 10, 12, 16, 20)
+#: Cells a quarter of the (cheap) mesh that estimates the truncation correction.
+TRUNCATION_CELLS = 4
 #: R_out = cosh(QUARTERS pi / 2) with QUARTERS * n cells along xi: square cells for every n, so the
 #: meshes are similar near the tip (R_out = 267.7 r_b for 4).
 QUARTERS = 4
@@ -227,6 +234,10 @@ TRUNCATION_QUARTERS = (3, 5)
 MODELS = (((2, 3), slice(None)), ((2, 3), slice(1, None)), ((2, 3), slice(2, None)),
           ((2, 3, 4), slice(None)), ((2,), slice(-2, None)))
 PER_DECADE = 10
+#: Element pairs a table can use: Blister keyword arguments.
+ELEMENTS = {"taylor-hood": {"pressure": "continuous", "bubble": False},
+            "p2+p1disc": {"pressure": "dg1", "bubble": True},
+            "p2p1disc": {"pressure": "dg1", "bubble": False}}
 #: Three-mesh windows f = f0 + a n^-2, added to the models where the finest mesh is not in the
 #: asymptotic range (its iso_gap, see :func:`incompressibility_measure`, exceeds ISO_GAP_LIMIT of f).
 WINDOWS = 3
@@ -305,10 +316,12 @@ def incompressibility_measure(problem):
     return lambda: {k: dfx.assemble_scalar(problem.mesh, form) for k, form in forms.items()}
 
 
-def path_tasks(cells=CELLS, quarters=QUARTERS, truncation=TRUNCATION_QUARTERS):
+def path_tasks(cells=CELLS, quarters=QUARTERS, truncation=TRUNCATION_QUARTERS,
+               truncation_cells=TRUNCATION_CELLS):
     """The volume paths of an extrapolated table: (cells a quarter, quarters along xi)."""
     tasks = [(n, quarters) for n in cells]
-    tasks += [(cells[0], m) for m in truncation if m != quarters]
+    tasks += [(truncation_cells, m) for m in sorted(set(truncation) | {quarters})
+              if (truncation_cells, m) not in tasks]
     return tasks
 
 
@@ -323,23 +336,27 @@ def _schedule(tasks, size):
 
 
 def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUNCATION_QUARTERS,
-                             nu=0.5, comm=MPI.COMM_WORLD, show_progress=True):
+                             nu=0.5, comm=MPI.COMM_WORLD, show_progress=True, element=None,
+                             truncation_cells=TRUNCATION_CELLS):
     """Rows (on rank 0; None elsewhere) and a summary of the extrapolated table.
 
     Every mesh of ``cells`` is walked once through all x (one path, serial, on one rank; the paths are
     spread over the ranks longest first). At each x: f, p, F, h, dp are extrapolated to zero cell size
     (:func:`extrapolate`; err_disc is the spread of the models); the truncation at R_out is corrected
-    by the coarsest mesh's difference between ``quarters`` and the next larger of ``truncation``
+    by the ``truncation_cells`` mesh's difference between ``quarters`` and the next larger of ``truncation``
     (err_trunc: geometric remainder of that correction, whose ratio comes from the smaller one); and
     err_incomp is :func:`incompressibility_measure` on the finest mesh. err_f is their sum.
     """
     from meshes.blister import square_R_out
 
+    element = element or ELEMENT
+    if element not in ELEMENTS:
+        raise ValueError(f"element must be one of {', '.join(ELEMENTS)}, got {element!r}")
     xs = np.sort(np.asarray(xs, dtype=float))
     cells = tuple(sorted(int(n) for n in cells))
     if len(cells) < 4:
         raise ValueError(f"the extrapolation needs at least four meshes, got cells {cells}")
-    tasks = path_tasks(cells, quarters, truncation)
+    tasks = path_tasks(cells, quarters, truncation, truncation_cells)
     owner = _schedule(tasks, comm.size)
     mine = [t for t in tasks if owner[t] == comm.rank]
     progress = None
@@ -353,7 +370,8 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
         t1 = time.perf_counter()
         measure = incompressibility_measure if m == quarters else None
         rows, failure = fem_path(xs, 0, nu=nu, R_out=square_R_out(m), cells_per_quarter=n,
-                                 xi_cells=m * n, progress=progress, measure=measure)
+                                 xi_cells=m * n, progress=progress, measure=measure,
+                                 **ELEMENTS[element])
         results[(n, m)] = (rows, failure, time.perf_counter() - t1)
     if progress is not None:
         progress.close()
@@ -369,15 +387,15 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
     table = []
     for x in xs:
         have = [n for n in cells if x in by_x[(n, quarters)]]
-        if len(have) < 4 or have != list(cells[:len(have)]):
-            break  # fewer than four meshes, or a gap: no extrapolated FEM value from here on
+        if len(have) < 4 or len(have) < len(cells) - 1 or have[-1] != cells[-1]:
+            break  # more than one mesh or the finest missing: no extrapolated FEM value from here on
         row = {"x": float(x), "source": "fem"}
         finest = by_x[(have[-1], quarters)][x]
         windows = abs(finest["iso_gap"]) > ISO_GAP_LIMIT * abs(finest["f"])
         for q in QUANTITIES:
             row[q], row["spread_" + q] = extrapolate(have, [by_x[(n, quarters)][x][q] for n in have],
                                                      windows)
-            corr, rest = _truncation(by_x, cells[0], quarters, m_up, m_down, x, q)
+            corr, rest = _truncation(by_x, truncation_cells, quarters, m_up, m_down, x, q)
             row[q] += corr
             row["trunc_" + q] = rest
             row["corr_" + q] = corr
@@ -394,7 +412,8 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
         row["newton_iterations"] = finest["newton_iterations"]
         table.append(row)
     failures = [dict(f, quarters=key[1]) for key, (_, f, _) in paths.items() if f]
-    summary = {"method": "extrapolated", "cells": list(cells), "quarters": quarters,
+    summary = {"method": "extrapolated", "element": element, "cells": list(cells),
+               "truncation_cells": truncation_cells, "quarters": quarters,
                "R_out": square_R_out(quarters), "truncation_quarters": list(truncation), "nu": nu,
                "fem_points": len(table), "points": len(xs),
                "x_fem_max": table[-1]["x"] if table else None, "seconds": time.perf_counter() - t0,
@@ -466,3 +485,51 @@ def asymptote_error(x, asymptotics):
     x = np.asarray(x, dtype=float)
     central, _, _ = asymptote(x, asymptotics)
     return np.max([np.abs(asymptote(x, f)[0] - central) for f in asymptotics["fits"]], axis=0)
+
+
+def extend_with_asymptote(table, asymptotics, x_to, per_decade=PER_DECADE):
+    """Append rows (source=asymptote) of the central large-x fit from beyond the table to ``x_to``.
+
+    err_f there is the spread of the fits (:func:`asymptote_error`) plus the relative error of the
+    last FEM row carried along; h continues the power law of the last decade.
+    """
+    last = table[-1]
+    x0 = last["x"]
+    k = max(1, int(round(per_decade * math.log10(x_to / x0))))
+    xs = x0 * 10 ** (np.arange(1, k + 1) / per_decade)
+    f, p, F = asymptote(xs, asymptotics)
+    fem = [r for r in table if r["source"] == "fem" and r["x"] >= x0 / 10]
+    slope_h = np.polyfit(np.log([r["x"] for r in fem]), np.log([r["h"] for r in fem]), 1)[0]
+    spread = asymptote_error(xs, asymptotics)
+    rel_f = last["err_f"] / last["f"]
+    for xi, fi, pi_, Fi, si in zip(xs, f, p, F, spread):
+        table.append({"x": float(xi), "f": float(fi), "p": float(pi_), "F": float(Fi),
+                      "h": float(last["h"] * (xi / x0) ** slope_h), "dp": 0.5 * asymptotics["c"] * xi**-1.5,
+                      "err_f": float(si + rel_f * fi), "err_disc": math.nan, "err_trunc": math.nan,
+                      "err_incomp": math.nan, "err_p": math.nan, "err_F": math.nan, "err_h": math.nan,
+                      "f_mesh": math.nan, "newton_iterations": 0, "source": "asymptote"})
+
+
+def extrapolated_header(summary, nu, command):
+    """The ``#`` lines of an extrapolated table: what each column is, the asymptote, the command."""
+    cells = ",".join(map(str, summary["cells"]))
+    lines = [
+        f"f(x) = U_e / (mu r_b^3) of the volume-controlled neo-Hookean blister (eq. 7), nu = {nu}",
+        "p = f'(x) (pressure / mu), F = x f' - f, h = apex height / r_b, dp = f''(x)",
+        f"source=fem: {summary['element']} on square-cell meshes with {cells} cells a quarter, "
+        f"R_out = cosh({summary['quarters']} pi/2) = {summary['R_out']:.2f} r_b, extrapolated to zero "
+        "cell size and corrected for the truncation",
+        "err_disc = spread of the extrapolation models; err_trunc = remainder of the truncation "
+        "correction; err_incomp = p |int (J - 1) dV| of the finest mesh; err_f = their root sum of "
+        "squares; f_mesh = f on the finest mesh",
+    ]
+    asym = summary.get("asymptotics")
+    if asym:
+        ranges = ", ".join(f"{lo:g}" for lo in ASYMPTOTIC_RANGES)
+        lines.append(
+            f"asymptote f = p_inf x - 2 c x^(1/2) + d: p_inf={asym['p_inf']!r} c={asym['c']!r} "
+            f"d={asym['d']!r} err_p_inf={asym['err_p_inf']!r} err_c={asym['err_c']!r} "
+            f"err_d={asym['err_d']!r} (fits over x >= {ranges} to {asym['x_fem_max']:g} of the "
+            "extrapolated table and of the three finest meshes; source=asymptote rows use it)")
+    lines.append(f"made by: {command}")
+    return lines

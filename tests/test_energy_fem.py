@@ -13,6 +13,8 @@ from continuum.blister import Blister
 from continuum.cli_energy import energy
 from continuum.table import fem_path
 
+#: A cheap extrapolated table for testing the command itself (not the shipped settings).
+CHEAP = ("--element", "taylor-hood", "--cells", "4,5,6,7", "--asymptote-to", "0")
 TABLE = os.path.join(os.path.dirname(__file__), "..", "continuum", "data", "f_table.csv")
 
 
@@ -62,20 +64,56 @@ def test_work_of_the_pressure_equals_the_stored_energy():
 
 
 def test_shipped_table_regenerates_within_its_error_bars():
+    """Three points of the shipped table, recomputed by the same pipeline (all meshes, extrapolation,
+    truncation correction), agree within their error bars; the header names the command."""
+    from continuum.table import build_extrapolated_table
+
+    with open(TABLE) as fh:
+        header = [line for line in fh if line.startswith("#")]
+    assert any(line.startswith("# made by: biofilm f-table") for line in header)
     rows = read_table()
     fem = [r for r in rows if r["source"] == "fem"]
-    assert len(rows) >= 40 and float(rows[0]["x"]) <= 1e-4 and float(rows[-1]["x"]) >= 1e3
-    assert max(float(r["x"]) for r in fem) >= 100
-    picks = [fem[5], fem[len(fem) // 2], fem[-10]]
+    # x = 1e-3, 0.1 and 10: the path to 10 takes a fifth of the table's time
+    picks = [fem[10], fem[30], fem[50]]
     xs = [float(r["x"]) for r in picks]
-    regenerated, failure = fem_path(xs, level=1)
-    assert failure is None
+    regenerated, summary = build_extrapolated_table(xs, show_progress=False)
+    assert not summary["failures"]
     for r, g in zip(picks, regenerated):
-        err = float(r["err_f"])
-        assert abs(g["f"] - float(r["f"])) <= max(err, 1e-9 * abs(g["f"])), (r["x"], g["f"], r["f"])
+        assert abs(g["f"] - float(r["f"])) <= float(r["err_f"]), (r["x"], g["f"], r["f"])
+        # the path differs (3 points instead of the table's), the Newton tolerance does not
+        assert abs(g["f_mesh"] - float(r["f_mesh"])) <= 1e-6 * g["f_mesh"]
+
+
+def test_shipped_table_is_all_fem_to_1000_with_small_error_bars():
+    rows = read_table()
+    fem = [r for r in rows if r["source"] == "fem"]
+    x = np.array([float(r["x"]) for r in fem])
+    assert x[0] <= 1e-4 and x[-1] >= 1e3 and len(fem) >= 70
+    assert all(r["source"] == "asymptote" for r in rows[len(fem):])
+    f = np.array([float(r["f"]) for r in fem])
+    # the exact small-x limit 3/4 x^2 (Sneddon), to 1e-4, and within the row's own error bar once the
+    # O(x) term of f/x^2 (from the first two rows, 6.5e-6 of f at x = 1e-4) is taken off
+    assert abs(f[0] / (0.75 * x[0] ** 2) - 1) < 1e-4
+    slope = (f[1] / x[1] ** 2 - f[0] / x[0] ** 2) / (x[1] - x[0])
+    assert abs(f[0] - (0.75 + slope * x[0]) * x[0] ** 2) <= float(fem[0]["err_f"])
     for r in fem:
-        if float(r["x"]) <= 100:
-            assert float(r["err_f"]) / float(r["f"]) < 3e-3
+        parts = [float(r[k]) for k in ("err_disc", "err_trunc", "err_incomp")]
+        assert all(np.isfinite(parts)) and float(r["err_f"]) >= max(parts)
+        assert float(r["err_f"]) / float(r["f"]) < 1e-3
+    # the error bar is 2e-4 or less outside the crack-tip transition 0.15 < x < 0.7
+    outside = [r for r in fem if not 0.15 < float(r["x"]) < 0.7]
+    assert max(float(r["err_f"]) / float(r["f"]) for r in outside) < 2e-4
+
+
+def test_shipped_table_work_equals_energy():
+    """U_e = int p dV along the table, with p and dp/dx of each row (cubic Hermite in x), x >= 1e-2."""
+    from scipy.interpolate import CubicHermiteSpline
+
+    fem = [r for r in read_table() if r["source"] == "fem" and float(r["x"]) >= 1e-2 * 0.999]
+    x, f, p, dp = (np.array([float(r[k]) for r in fem]) for k in ("x", "f", "p", "dp"))
+    work = CubicHermiteSpline(x, p, dp)
+    for i in range(1, x.size):
+        assert abs(f[0] + work.integrate(x[0], x[i]) - f[i]) <= 1e-5 * f[i], x[i]
 
 
 def test_compressible_tables_approach_the_incompressible_one():
@@ -128,7 +166,7 @@ def test_f_table_cli_bad_input_writes_nothing(run_cli, tmp_path):
 def test_f_table_cli_writes_a_small_table(run_cli, tmp_path):
     out = tmp_path / "t.csv"
     code, stdout, stderr = run_cli("f-table", "--out", str(out), "--x-min", "1e-3", "--x-max", "1",
-                                   "--n", "4", "--json")
+                                   "--n", "4", *CHEAP, "--json")
     assert code == 0, stderr
     rows = read_table(out)
     assert len(rows) == 4 and all(r["source"] == "fem" for r in rows)
@@ -137,7 +175,7 @@ def test_f_table_cli_writes_a_small_table(run_cli, tmp_path):
 
 @pytest.mark.mpi
 def test_f_table_under_mpirun_2_matches_serial(run_cli, tmp_path):
-    args = ["--x-min", "1e-3", "--x-max", "3", "--n", "6"]
+    args = ["--x-min", "1e-3", "--x-max", "3", "--n", "6", *CHEAP]
     code1, _, err1 = run_cli("f-table", "--out", str(tmp_path / "a.csv"), *args)
     code2, _, err2 = run_cli("f-table", "--out", str(tmp_path / "b.csv"), *args, ranks=2)
     assert code1 == 0, err1

@@ -160,3 +160,53 @@ def test_fem_table_energy_is_work_of_pressure(fem):
         df = fem.f(b) - fem.f(a)
         tol = 3.0 * (fem.err_f(a) + fem.err_f(b)) + 2e-3 * abs(df)
         assert work == pytest.approx(df, abs=tol), (a, b)
+
+
+# ----------------------------------------------------------------------------- large-x asymptote
+def asymptote_table(tmp_path, p_inf=3.4, c=2.3, d=1.5):
+    """A table of the exact asymptote f = p_inf x - 2 c x^(1/2) + d with the header line."""
+    x = np.logspace(1, 3, 21)
+    f = p_inf * x - 2 * c * np.sqrt(x) + d
+    p = p_inf - c / np.sqrt(x)
+    lines = [f"# asymptote f = p_inf x - 2 c x^(1/2) + d: p_inf={p_inf!r} c={c!r} d={d!r} "
+             "err_p_inf=0.01 err_c=0.01 err_d=0.1", "x,f,p,F,h,err_f,source"]
+    lines += [f"{a!r},{b!r},{q!r},{a * q - b!r},{a ** 0.4!r},0.0,fem" for a, b, q in zip(x, f, p)]
+    path = tmp_path / "asym.csv"
+    path.write_text("\n".join(lines) + "\n")
+    return EnergyFunction.from_csv(path)
+
+
+def test_tail_uses_the_asymptote_of_the_header(tmp_path):
+    ef = asymptote_table(tmp_path)
+    assert ef.asymptote is not None
+    big = np.geomspace(2e3, 1e7, 9)
+    assert np.allclose(ef.f(big), 3.4 * big - 4.6 * np.sqrt(big) + 1.5, rtol=1e-12)
+    assert np.allclose(ef.F(big), 2.3 * np.sqrt(big) - 1.5, rtol=1e-12)
+    assert np.allclose(ef.p(big), 3.4 - 2.3 / np.sqrt(big), rtol=1e-12)
+    assert np.allclose(ef.dF(big), 1.15 / np.sqrt(big), rtol=1e-12)
+    assert np.allclose(big * ef.p(big) - ef.f(big), ef.F(big), rtol=1e-12)
+    assert ef.inverse_F(float(ef.F(1e5))) == pytest.approx(1e5, rel=1e-10)
+    F, dF = ef.F_dF_scalar(1e5)
+    assert F == pytest.approx(float(ef.F(1e5)), rel=1e-14) and dF == pytest.approx(float(ef.dF(1e5)))
+
+
+def test_tail_is_continuous_even_when_the_asymptote_misses_the_last_row(tmp_path):
+    ef = asymptote_table(tmp_path)
+    shifted = EnergyFunction(ef.x_table, ef.table["f"] * (1 + 1e-5), ef.table["p"] * (1 + 1e-5),
+                             ef.table["F"] * (1 + 1e-5), ef.table["h"], asymptote=ef.asymptote)
+    xm = shifted.x_max
+    for name in ("f", "p", "F"):
+        below, above = getattr(shifted, name)(xm), getattr(shifted, name)(xm * (1 + 1e-12))
+        assert above == pytest.approx(below, rel=1e-9), name
+    # the continuity constants stay far below the asymptote's own uncertainty
+    assert abs(shifted.asymptote["k"]) < 1e-3 and abs(shifted.asymptote["e"]) < 1e-1
+
+
+def test_fem_table_carries_the_large_x_asymptote(fem):
+    """The shipped header has p_inf and c with uncertainties; p approaches p_inf from below."""
+    a = fem.asymptote
+    assert a is not None
+    assert 2.5 < a["p_inf"] < 5 and a["c"] > 0
+    xs = np.geomspace(1e3, 1e6, 10)
+    assert np.all(np.diff(fem.p(xs)) > 0) and np.all(fem.p(xs) < a["p_inf"] + abs(a["k"]))
+    assert 0.45 < fem.b_tail < 0.55
