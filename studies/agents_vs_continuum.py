@@ -235,7 +235,7 @@ def _figure(path, series, result):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=os.path.join("out", "agents_vs_continuum"))
-    ap.add_argument("--generations", type=int, default=8)
+    ap.add_argument("--generations", type=int, default=9)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--quick", action="store_true",
                     help=f"{QUICK_GENERATIONS} generations only (for tests)")

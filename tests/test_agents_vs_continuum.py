@@ -71,3 +71,14 @@ def test_quick_study_writes_consistent_outputs(tmp_path):
     V = [float(r["V_over_ri3"]) for r in rows if r["gel"] == "soft"]
     assert V == sorted(V) and V[-1] == pytest.approx(saved["gels"]["soft"]["V_final_over_ri3"])
     assert set(result["stiff_flatter_than_soft"]) == {"agents", "continuum"}
+
+
+@pytest.mark.slow
+def test_agents_stiff_gel_is_flatter_too(tmp_path):
+    # 64 cells (6 generations, about 15 s): the stiff gel (2 %) gives a clearly smaller contact
+    # angle than the soft one (0.5 %) in the agents as well (seed scatter of theta ~ +-8 deg)
+    result = study.compare(6, 1, str(tmp_path), progress=lambda *a: None)
+    agents = result["stiff_flatter_than_soft"]["agents"]
+    assert agents["stiff_flatter"]
+    assert agents["theta_stiff_deg"] < agents["theta_soft_deg"] - 15.0
+    assert result["stiff_flatter_than_soft"]["continuum"]["stiff_flatter"]
