@@ -170,7 +170,8 @@ def asymptote_table(tmp_path, p_inf=3.4, c=2.3, d=1.5):
     p = p_inf - c / np.sqrt(x)
     lines = [f"# asymptote f = p_inf x - 2 c x^(1/2) + d: p_inf={p_inf!r} c={c!r} d={d!r} "
              "err_p_inf=0.01 err_c=0.01 err_d=0.1", "x,f,p,F,h,err_f,source"]
-    lines += [f"{a!r},{b!r},{q!r},{a * q - b!r},{a ** 0.4!r},0.0,fem" for a, b, q in zip(x, f, p)]
+    lines += [",".join(repr(float(v)) for v in (a, b, q, a * q - b, a**0.4)) + ",0.0,fem"
+              for a, b, q in zip(x, f, p)]
     path = tmp_path / "asym.csv"
     path.write_text("\n".join(lines) + "\n")
     return EnergyFunction.from_csv(path)
