@@ -364,12 +364,13 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None):
 
 
 def default_fine_radius(M, V_max, sigma_max, nu=0.5):
-    """A bound on the front's reach: 1.25 r_b of the energy model at V_max, plus 2 l_c and 0.5 r_i."""
+    """A bound on the front's reach: 1.25 r_b of the energy model at V_max plus room for the process
+    zone (2 l_c, at most r_b) and 0.5 r_i."""
     from continuum.growth import quasi_static_radius
 
     r_model = quasi_static_radius(float(V_max), float(M))
     l_c = cohesive_length(fracture_energy(M), sigma_max, nu)
-    return 1.25 * r_model + 2.0 * l_c + 0.5
+    return 1.25 * r_model + min(2.0 * l_c, r_model) + 0.5
 
 
 @dataclasses.dataclass

@@ -1,0 +1,114 @@
+"""Cohesive-zone delamination (continuum.cohesive): energy balance, limits, irreversibility, CLI."""
+
+import json
+import math
+import os
+
+import pytest
+
+from continuum.cohesive import CohesiveBlister, delaminate, fracture_energy, trajectory, volume_path
+from continuum.energy_function import load_default
+
+
+@pytest.fixture(scope="module")
+def stiff_path():
+    """M = 10, sigma_max = mu, level 0, grown past the onset of delamination to V = 1.5 r_i^3."""
+    out = []
+    result = delaminate(10.0, 1.5, sigma_max=1.0, level=0, per_decade=6, problem_out=out)
+    return result, out[0]
+
+
+def test_fracture_energy_is_the_definition_of_M():
+    assert fracture_energy(10.0) == pytest.approx(3.0 / (20.0 * math.pi), rel=1e-15)
+
+
+def test_energy_balance_along_the_path(stiff_path):
+    result, _ = stiff_path
+    assert result.samples[-1].r_b > 1.2  # the front has moved: the balance includes dissipation
+    for sample in result.samples:
+        assert sample.energy_balance_error < 0.01, sample
+
+
+def test_dissipation_is_gamma_times_the_delaminated_area(stiff_path):
+    # Griffith: the broken ring costs Gamma pi (r_b^2 - 1); the process zone ahead of r_b adds a
+    # part of Gamma over its area, so the ratio lies a little above one.
+    result, _ = stiff_path
+    last = result.samples[-1]
+    griffith = fracture_energy(10.0) * math.pi * (last.r_b**2 - 1.0)
+    ahead = fracture_energy(10.0) * math.pi * ((last.r_b + last.process_zone) ** 2 - 1.0)
+    assert griffith < last.dissipated < ahead
+
+
+def test_before_onset_the_gel_tends_to_the_clamped_blister_as_sigma_grows():
+    # r_b = r_i, so x = V. The intact interface has the compliance 1/K0 = 4 delta_c / (27 sigma_max)
+    # ~ Gamma / sigma_max^2, which softens the gel near the tip: the stored energy lies below f(x) of
+    # the clamped energy model and must approach it as sigma_max grows (K0 ~ sigma_max^2).
+    ef = load_default()
+    deficits = []
+    for sigma in (1.0, 2.0):
+        problem = CohesiveBlister(10.0, sigma_max=sigma, r_fine=2.0, level=0)
+        samples = trajectory(problem, [0.01, 0.03])
+        assert all(s.r_b == 1.0 for s in samples)
+        s = samples[-1]
+        deficits.append(1.0 - (s.U_e + s.interface_energy) / float(ef.f(s.V)))
+    assert 0.0 < deficits[1] < deficits[0] < 0.1
+    assert deficits[1] < 0.6 * deficits[0]
+
+
+def test_interface_does_not_heal_on_unloading(stiff_path):
+    result, problem = stiff_path
+    last = result.samples[-1]
+    work_before = problem.work
+    problem.solve_to(0.6 * last.V, max_step_ratio=1.25)
+    r_b, _ = problem.front()
+    U_e, interface, dissipated = problem.energies()
+    assert r_b == pytest.approx(last.r_b, abs=1e-12)
+    assert dissipated == pytest.approx(last.dissipated, rel=1e-3)  # nothing dissipated or restored
+    assert problem.work < work_before  # the gel pushed the biofilm back: negative work
+    assert abs(problem.work - U_e - interface) < 0.01 * problem.work
+
+
+def test_small_M_cavitates():
+    # M = 0.2 (soft gel, tough interface): the energy model's onset is far beyond V = 2, so the front
+    # must stay at the defect edge while the bulb grows.
+    problem = CohesiveBlister(0.2, sigma_max=1.0, r_fine=3.0, level=0)
+    samples = trajectory(problem, volume_path(2.0, 0.1, 2))
+    assert all(s.r_b == 1.0 for s in samples)
+    assert samples[-1].h > 0.5
+
+
+def test_bad_inputs_raise():
+    with pytest.raises(ValueError, match="M must be"):
+        CohesiveBlister(-1.0)
+    with pytest.raises(ValueError, match="sigma_max must be"):
+        CohesiveBlister(1.0, sigma_max=0.0)
+    with pytest.raises(ValueError, match="opened must be one of"):
+        CohesiveBlister(1.0, opened="sometimes")
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--M", "-1"], "M must be"),
+    (["--M", "1", "--sigma-max", "-2"], "sigma_max must be"),
+    (["--M", "1", "--nu", "0.7"], "nu must be"),
+    (["--M", "1", "--out", "traj.txt"], "--out must name a .csv"),
+])
+def test_cli_bad_input_exit_2(run_cli, tmp_path, args, message):
+    code, out, err = run_cli("delaminate", *args, "--V-max", "0.1", "--json", cwd=tmp_path)
+    assert code == 2
+    assert err.startswith("error: ") and message in err and err.count("\n") == 1
+    assert os.listdir(tmp_path) == []
+
+
+def test_cli_same_under_mpirun_2(run_cli, tmp_path):
+    args = ("delaminate", "--M", "10", "--V-max", "0.9", "--level", "0", "--per-decade", "4",
+            "--json")
+    code1, out1, err1 = run_cli(*args, "--out", str(tmp_path / "serial.csv"))
+    code2, out2, err2 = run_cli(*args, "--out", str(tmp_path / "mpi.csv"), ranks=2)
+    assert code1 == 0, err1
+    assert code2 == 0, err2
+    one, two = json.loads(out1), json.loads(out2)
+    assert two["mpi_ranks"] == 2
+    assert one["r_b"] > 1.0
+    for key in ("r_b", "U_e", "dissipated", "p", "h"):
+        assert two[key] == pytest.approx(one[key], rel=1e-7), key
+    assert (tmp_path / "serial.csv").read_text().splitlines()[3:] != []
