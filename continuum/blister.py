@@ -92,6 +92,10 @@ class Blister:
     bubble : bool
         Enrich the displacement with the cubic cell bubble (with ``pressure="dg1"``: the stable
         P2+ / P1disc pair of Crouzeix and Raviart).
+    factorization : {"lu", "ldlt"}
+        MUMPS LU (default) or symmetric-indefinite LDL^T of the tangent, which is symmetric (the
+        Hessian of the Lagrangian, Dirichlet rows and columns eliminated): LDL^T takes about 30 %
+        less time a path (docs/benchmarks.md).
     pressure : {"continuous", "dg0", "dg1"}
         Pressure space: continuous P(degree-1) (Taylor-Hood, default, most accurate per dof) or
         discontinuous P0 / P1. The discontinuous P1 pressure does not show the crack-tip instability
@@ -104,7 +108,8 @@ class Blister:
 
     def __init__(self, level=DEFAULT_LEVEL, R_out=DEFAULT_R_OUT, nu=0.5, degree=2,
                  quadrature_degree=4, cells_per_quarter=CELLS_PER_QUARTER, geometry_order=2,
-                 pressure="continuous", comm=MPI.COMM_WORLD, xi_cells=None, bubble=False):
+                 pressure="continuous", comm=MPI.COMM_WORLD, xi_cells=None, bubble=False,
+                 factorization="lu"):
         self.xi_cells = xi_cells
         self.nu = check_nu(nu)
         self.level = validate.integer("level", level, minimum=0)
@@ -158,7 +163,15 @@ class Blister:
         self.g = dolfinx.fem.petsc.create_vector(self._forms["g"])
         self.a = self.K.createVecRight()
         self.b = self.K.createVecRight()
+        validate.choice("factorization", factorization, ("lu", "ldlt"))
         self.ksp = direct_solver(self.K, comm)
+        if factorization == "ldlt":
+            self.K.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+            pc = self.ksp.getPC()
+            pc.setType("cholesky")
+            pc.setFactorSolverType("mumps")
+            pc.setFactorSetUpSolverType()
+            pc.getFactorMatrix().setMumpsIcntl(14, 200)
         self._apex = self._apex_dof()
         self.V = 0.0
         self._tangent = None  # (b, g.b) at the last converged state, for the predictor

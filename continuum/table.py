@@ -46,7 +46,7 @@ def default_x(x_min=1e-4, x_max=1e3, n=43):
 
 def fem_path(xs, level, nu=0.5, R_out=None, comm=MPI.COMM_SELF, progress=None, start=None,
              cells_per_quarter=None, xi_cells=None, pressure="continuous", measure=None,
-             bubble=False):
+             bubble=False, factorization="lu"):
     """Solve along the sorted x values on one level; stop at the first x the FEM cannot reach.
 
     With ``start``, the volume is first walked (adaptively, recording nothing) to ``start``: this is
@@ -66,7 +66,7 @@ def fem_path(xs, level, nu=0.5, R_out=None, comm=MPI.COMM_SELF, progress=None, s
 
     problem = Blister(level=level, nu=nu, R_out=R_out or DEFAULT_R_OUT, comm=comm,
                       cells_per_quarter=cells_per_quarter or CELLS_PER_QUARTER, xi_cells=xi_cells,
-                      pressure=pressure, bubble=bubble)
+                      pressure=pressure, bubble=bubble, factorization=factorization)
     rows, failure = [], None
     measure = measure(problem) if measure is not None else None
     try:
@@ -218,8 +218,8 @@ def write_csv(path, table, header_lines, columns=None):
 # ------------------------------------------------------------------------------------------------
 #: Element pair and cells a quarter (eta in [0, pi/2]) of the meshes whose values are extrapolated to
 #: zero cell size (docs/benchmarks.md: the Pareto front). P2 enriched with the cubic bubble and a
-#: discontinuous P1 pressure is stable on these meshes to x = 1000 (14 cells inverts an element at
-#: x = 158, so it is not used); Taylor-Hood stops at the crack-tip instability beyond 9 cells.
+#: discontinuous P1 pressure is stable on these meshes (8 ... 24 cells) to x = 1000; Taylor-Hood stops
+#: at the crack-tip instability beyond 9 cells. Five meshes are what 2 cores finish in 2.2 minutes.
 ELEMENT = "p2+p1disc"
 CELLS = (8, 10, 12, 16, 20)
 #: Cells a quarter of the (cheap) mesh that estimates the truncation correction.
@@ -227,13 +227,15 @@ TRUNCATION_CELLS = 4
 #: R_out = cosh(QUARTERS pi / 2) with QUARTERS * n cells along xi: square cells for every n, so the
 #: meshes are similar near the tip (R_out = 267.7 r_b for 4).
 QUARTERS = 4
-#: The coarsest mesh is also solved at these QUARTERS to estimate and correct the truncation.
-TRUNCATION_QUARTERS = (3, 5)
+#: A cheap mesh is also solved at every QUARTERS up to this one to correct the truncation.
+TRUNCATION_QUARTERS = (6,)
 #: Least-squares models f(n) = f0 + sum_k a_k n^-k: (powers, which meshes); the first is the value,
 #: the others bound its error (their largest deviation is err_disc).
 MODELS = (((2, 3), slice(None)), ((2, 3), slice(1, None)), ((2, 3), slice(2, None)),
           ((2, 3, 4), slice(None)), ((2,), slice(-2, None)))
 PER_DECADE = 10
+#: Factorisation of the table's paths: MUMPS LDL^T of the symmetric tangent, 28 % faster than LU.
+FACTORIZATION = "ldlt"
 #: Element pairs a table can use: Blister keyword arguments.
 ELEMENTS = {"taylor-hood": {"pressure": "continuous", "bubble": False},
             "p2+p1disc": {"pressure": "dg1", "bubble": True},
@@ -320,7 +322,7 @@ def path_tasks(cells=CELLS, quarters=QUARTERS, truncation=TRUNCATION_QUARTERS,
                truncation_cells=TRUNCATION_CELLS):
     """The volume paths of an extrapolated table: (cells a quarter, quarters along xi)."""
     tasks = [(n, quarters) for n in cells]
-    tasks += [(truncation_cells, m) for m in sorted(set(truncation) | {quarters})
+    tasks += [(truncation_cells, m) for m in range(quarters, max(truncation) + 1)
               if (truncation_cells, m) not in tasks]
     return tasks
 
@@ -343,9 +345,10 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
     Every mesh of ``cells`` is walked once through all x (one path, serial, on one rank; the paths are
     spread over the ranks longest first). At each x: f, p, F, h, dp are extrapolated to zero cell size
     (:func:`extrapolate`; err_disc is the spread of the models); the truncation at R_out is corrected
-    by the ``truncation_cells`` mesh's difference between ``quarters`` and the next larger of ``truncation``
-    (err_trunc: geometric remainder of that correction, whose ratio comes from the smaller one); and
-    err_incomp is :func:`incompressibility_measure` on the finest mesh. err_f is their sum.
+    by the ``truncation_cells`` mesh's difference between ``quarters`` and ``max(truncation)`` quarters
+    (solved at every quarter in between; err_trunc is the geometric remainder beyond the largest, see
+    :func:`_truncation`); err_incomp is p |dV_gel| of the finest mesh
+    (:func:`incompressibility_measure`). err_f is their root sum of squares.
     """
     from meshes.blister import square_R_out
 
@@ -371,7 +374,7 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
         measure = incompressibility_measure if m == quarters else None
         rows, failure = fem_path(xs, 0, nu=nu, R_out=square_R_out(m), cells_per_quarter=n,
                                  xi_cells=m * n, progress=progress, measure=measure,
-                                 **ELEMENTS[element])
+                                 factorization=FACTORIZATION, **ELEMENTS[element])
         results[(n, m)] = (rows, failure, time.perf_counter() - t1)
     if progress is not None:
         progress.close()
@@ -382,8 +385,7 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
     for part in gathered:
         paths.update(part)
     by_x = {key: {r["x"]: r for r in rows} for key, (rows, _, _) in paths.items()}
-    m_up = min([m for m in truncation if m > quarters], default=None)
-    m_down = max([m for m in truncation if m < quarters], default=None)
+    radii = list(range(quarters, max(truncation) + 1))
     table = []
     for x in xs:
         have = [n for n in cells if x in by_x[(n, quarters)]]
@@ -395,7 +397,7 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
         for q in QUANTITIES:
             row[q], row["spread_" + q] = extrapolate(have, [by_x[(n, quarters)][x][q] for n in have],
                                                      windows)
-            corr, rest = _truncation(by_x, truncation_cells, quarters, m_up, m_down, x, q)
+            corr, rest = _truncation(by_x, truncation_cells, quarters, radii, x, q)
             row[q] += corr
             row["trunc_" + q] = rest
             row["corr_" + q] = corr
@@ -427,18 +429,24 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
     return table, summary
 
 
-def _truncation(by_x, n, quarters, m_up, m_down, x, q):
-    """(correction, remaining error) of the truncation at R_out for quantity q at x (coarsest mesh)."""
-    if m_up is None or x not in by_x.get((n, m_up), {}) or x not in by_x[(n, quarters)]:
+def _truncation(by_x, n, quarters, radii, x, q):
+    """(correction, remaining error) of the truncation at R_out for quantity q at x.
+
+    ``radii`` are the quarters >= ``quarters`` solved on the ``n``-cell mesh, sorted. The correction
+    takes q from R_out = cosh(quarters pi/2) to the largest radius; the remaining error is the
+    geometric remainder beyond it, with the ratio of the last two differences (or the last difference
+    itself when only two radii are there).
+    """
+    have = [m for m in radii if x in by_x.get((n, m), {})]
+    if len(have) < 2 or have[0] != quarters:
         return 0.0, math.nan
-    base = by_x[(n, quarters)][x][q]
-    up = by_x[(n, m_up)][x][q] - base
-    if m_down is None or x not in by_x.get((n, m_down), {}):
-        return up, abs(up)
-    down = base - by_x[(n, m_down)][x][q]
-    ratio = abs(up / down) if down != 0 else 1.0
-    rest = abs(up) * ratio / (1 - ratio) if ratio < 0.5 else abs(up)
-    return up, rest
+    v = [by_x[(n, m)][x][q] for m in have]
+    corr = v[-1] - v[0]
+    last = abs(v[-1] - v[-2])
+    if len(v) < 3 or v[-2] == v[-3]:
+        return corr, last
+    ratio = last / abs(v[-2] - v[-3])
+    return corr, (last * ratio / (1 - ratio) if ratio < 0.5 else last)
 
 
 #: Fit ranges [x_lo, x_max of the table] of the large-x asymptote f = p_inf x - 2 c x^(1/2) + d.
