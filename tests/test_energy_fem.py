@@ -161,6 +161,8 @@ def test_f_table_cli_bad_input_writes_nothing(run_cli, tmp_path):
     assert code == 2 and stderr.startswith("error:") and not out.exists()
     code, stdout, stderr = run_cli("f-table", "--out", str(out), "--x-min", "10", "--x-max", "1")
     assert code == 2 and not out.exists()
+    code, stdout, stderr = run_cli("f-table", "--out", str(out), "--cells", "4,5")
+    assert code == 2 and "--cells" in stderr and not out.exists()
 
 
 def test_f_table_cli_writes_a_small_table(run_cli, tmp_path):
@@ -171,6 +173,12 @@ def test_f_table_cli_writes_a_small_table(run_cli, tmp_path):
     rows = read_table(out)
     assert len(rows) == 4 and all(r["source"] == "fem" for r in rows)
     assert json.loads(stdout)["fem_points"] == 4
+    assert {"err_disc", "err_trunc", "err_incomp", "dp"} <= set(rows[0])
+    # the previous two-level method is still there
+    code, stdout, stderr = run_cli("f-table", "--out", str(out), "--x-min", "1e-3", "--x-max", "1",
+                                   "--n", "3", "--method", "richardson", "--json")
+    assert code == 0, stderr
+    assert len(read_table(out)) == 3 and json.loads(stdout)["levels"] == [0, 1]
 
 
 @pytest.mark.mpi
