@@ -60,7 +60,7 @@ from meshes.interface import AXIS, DEFECT, INTERFACE, interface_msh
 OPENED_RAMP_START = {"damage": None, "opening": 0.0, "softening": 1.0 / 3.0}
 OPENED = tuple(OPENED_RAMP_START)
 DEFAULT_SIGMA_MAX = 1.0  # units of mu
-DEFAULT_LEVEL = 1
+DEFAULT_LEVEL = 0
 H_LEVEL0 = 0.04  # base cell size at level 0, units of r_i
 CELLS_PER_COHESIVE_LENGTH = 10  # at level 0, doubled per level
 
@@ -111,9 +111,14 @@ class CubicLaw:
 
 
 def effective_opening_squared(u, beta):
-    """lambda^2 = <u_z>_+^2 + beta^2 u_r^2 on the base z = 0 (the glass is at rest)."""
-    lift = ufl.max_value(u[1], 0.0)
-    return lift**2 + beta**2 * u[0] ** 2
+    """lambda^2 = <u_z>_+^2 + beta^2 u_r^2 on the base z = 0 (the glass is at rest).
+
+    Written as u_z^2 - <u_z>_-^2: the same value, but at u_z = 0 exactly (every node of the base at
+    the undeformed start) UFL differentiates the conditional on one side only, and with <u_z>_+^2
+    that side has no normal stiffness, so Newton's first step saw a base free to move vertically
+    (46 iterations with cutbacks for the first volume step at level 0, M = 10).
+    """
+    return u[1] ** 2 - ufl.min_value(u[1], 0.0) ** 2 + beta**2 * u[0] ** 2
 
 
 def envelope(kappa, gamma, law):
@@ -210,6 +215,7 @@ class CohesiveBlister(Blister):
         self._forms["interface"] = dolfinx.fem.form(self._interface_energy)
         self._forms["dissipated"] = dolfinx.fem.form(self._dissipated)
         self.work = 0.0
+        self.energy_released = 0.0  # by snap-throughs crossed with relax_to
         self._last_VP = (0.0, 0.0, None)  # (V, P, dP/dV) of the last step; the rest state is linear
 
     # -- Blister hooks --------------------------------------------------------------------------
@@ -244,7 +250,12 @@ class CohesiveBlister(Blister):
         self._dissipated = dissipated * 2 * math.pi * R * ds(INTERFACE)
         chi = opened_indicator(kappa, self.gamma, self.law, self.opened)
         volume = cavity_volume(u, R, ds(DEFECT)) + cavity_volume(u, R, ds(INTERFACE), chi)
-        return self._interface_energy, volume
+        # Pseudo-viscous term for crossing a snap-through (relax_to); zero along a stable path.
+        self.viscosity = dolfinx.fem.Constant(self.mesh, 0.0)
+        self.w_previous = dolfinx.fem.Function(self.W)
+        du = u - ufl.split(self.w_previous)[0]
+        damping = 0.5 * self.viscosity * ufl.inner(du, du) * 2 * math.pi * R * ds(INTERFACE)
+        return self._interface_energy + damping, volume
 
     def _converged(self):
         # Work done on the gel: the pressure times the change of V(u; chi) at the indicator chi
@@ -265,13 +276,41 @@ class CohesiveBlister(Blister):
         np.maximum(self.kappa.x.array, lam, out=self.kappa.x.array)
         self._last_VP = (self.scalar("volume"), P, dP)
 
+    def relax_to(self, V_target, viscosity=None, max_steps=200, tol=1e-9):
+        """Cross a snap-through: reach the equilibrium at V_target by damped pseudo-time steps.
+
+        Where the equilibrium path turns back in V (unstable crack growth under volume control)
+        Newton finds no nearby equilibrium at any smaller step. Each pseudo-step here adds
+        c/2 int |u - u_previous|^2 over the interface to the energy, which makes the step convex
+        for c above the softening slope of the law, and is repeated from its own result until the
+        solution stops changing; a final undamped Newton solve confirms the equilibrium. Returns the
+        number of pseudo-steps. The energy released by the jump is whatever the pressure's work
+        exceeds the stored and dissipated energy by afterwards (reported, not hidden).
+        """
+        c = 27.0 / 4.0 * self.law.sigma_max / self.law.delta_c if viscosity is None else viscosity
+        self.viscosity.value = c
+        self._tangent = None
+        try:
+            for step in range(1, max_steps + 1):
+                self.w_previous.x.array[:] = self.w.x.array
+                self.newton(V_target, max_iterations=self.max_newton_iterations)
+                change = np.abs(self.w.x.array - self.w_previous.x.array).max()
+                change = self.comm.allreduce(change, op=MPI.MAX)
+                if change < tol:
+                    break
+        finally:
+            self.viscosity.value = 0.0
+        self._tangent = None
+        self.newton(V_target, max_iterations=self.max_newton_iterations)
+        return step
+
     # -- observables ----------------------------------------------------------------------------
     def front(self):
         """(r_b, process-zone length): the broken front and the extent of the softening zone.
 
-        r_b is the end of the broken region (kappa >= delta_c) that begins at the defect edge r = 1,
-        interpolated linearly in kappa between nodes; the process zone runs from r_b to the last
-        point past the peak traction (kappa >= delta_c / 3). Both are 1 and 0 before anything breaks or softens.
+        r_b is the outermost point of the base that has broken (kappa >= delta_c, where the traction
+        has vanished), interpolated linearly in kappa between nodes; the process zone runs from
+        r_b to the outermost point past the peak traction (kappa >= delta_c / 3). Both are 1 and 0 before anything breaks or softens.
         """
         gamma = self.gamma.x.array[self._base_dofs]
         delta_c = 16.0 * gamma / (9.0 * self.law.sigma_max)
@@ -292,15 +331,19 @@ class CohesiveBlister(Blister):
 
 
 def _crossing(r, k, level):
-    """The end of the run of k >= level that starts at r[0], linearly interpolated; r[0] if none."""
-    below = np.nonzero(k < level)[0]
-    if below.size == 0:
-        return float(r[-1])
-    j = int(below[0])
-    if j == 0:
+    """The outermost r where k reaches ``level``, interpolated linearly to the next node; r[0] if none.
+
+    Outermost, not the end of a run from the defect edge: a tougher ligament behind the front
+    (a tough edge, random toughness) may hold while the interface beyond it has broken.
+    """
+    above = np.nonzero(k >= level)[0]
+    if above.size == 0:
         return float(r[0])
-    k0, k1 = k[j - 1], k[j]
-    return float(r[j - 1] + (r[j] - r[j - 1]) * (k0 - level) / (k0 - k1))
+    j = int(above[-1])
+    if j == r.size - 1:
+        return float(r[j])
+    k0, k1 = k[j], k[j + 1]
+    return float(r[j] + (r[j + 1] - r[j]) * (k0 - level) / (k0 - k1))
 
 
 @dataclasses.dataclass
@@ -317,6 +360,7 @@ class Sample:
     work: float
     h: float
     newton_iterations: int
+    released: float = 0.0
 
     @property
     def theta_deg(self):
@@ -325,8 +369,10 @@ class Sample:
 
     @property
     def energy_balance_error(self):
-        """|W - (U_e + interface energy)| / W: the pressure's work against what the system holds."""
-        return abs(self.work - self.U_e - self.interface_energy) / max(abs(self.work), 1e-300)
+        """|W - released - (U_e + interface energy)| / W: the pressure's work against what the
+        system holds; ``released`` is the energy set free by snap-throughs (zero on stable paths)."""
+        return abs(self.work - self.released - self.U_e - self.interface_energy) / max(
+            abs(self.work), 1e-300)
 
     def as_dict(self):
         out = dataclasses.asdict(self)
@@ -342,21 +388,45 @@ def volume_path(V_max, V_start=1e-2, per_decade=12):
     return np.geomspace(V_start, V_max, n + 1)
 
 
-def trajectory(problem, volumes, max_step_ratio=1.25, progress=None):
+def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None):
     """Walk ``problem`` (a :class:`CohesiveBlister`) through ``volumes``; a list of :class:`Sample`.
 
     Between output volumes the adaptive log-V stepping of :meth:`Blister.solve_to` takes as many
-    steps as Newton needs (each at most ``max_step_ratio`` in V, which also bounds the trapezoid
-    error of the pressure work). ``progress`` is called with each sample.
+    steps as Newton needs (each at most ``max_step_ratio`` in V). ``progress`` is called with each
+    sample. If ``snaps`` is a list, a step that fails after all cutbacks is treated as a
+    snap-through: :meth:`CohesiveBlister.relax_to` crosses it and a record (V, r_b before and
+    after, energy released) is appended; otherwise the ConvergenceError propagates.
     """
+    from continuum.blister import ConvergenceError
+
     samples = []
     for V in volumes:
-        state, _ = problem.solve_to(float(V), max_step_ratio=max_step_ratio)
+        while True:
+            try:
+                state, _ = problem.solve_to(float(V), max_step_ratio=max_step_ratio)
+                break
+            except ConvergenceError as exc:
+                if snaps is None or exc.step is None:
+                    raise
+                V_from, V_to = exc.step
+                V_jump = V_from * 1.01 if V_to > V_from else V_to
+                r_before, _ = problem.front()
+                U_e, interface, _ = problem.energies()
+                gap_before = problem.work - U_e - interface
+                pseudo_steps = problem.relax_to(V_jump)
+                problem._last_VP = (problem.scalar("volume"), float(problem.P.value), None)
+                r_after, _ = problem.front()
+                U_e, interface, _ = problem.energies()
+                released = (problem.work - U_e - interface) - gap_before
+                problem.energy_released += released
+                snaps.append({"V": V_jump, "r_b_before": r_before, "r_b_after": r_after,
+                              "energy_released": released, "pseudo_steps": pseudo_steps})
         r_b, zone = problem.front()
         U_e, interface, dissipated = problem.energies()
         sample = Sample(V=float(V), r_b=r_b, process_zone=zone, p=state.p, U_e=U_e,
                         interface_energy=interface, dissipated=dissipated, work=problem.work,
-                        h=state.h, newton_iterations=state.newton_iterations)
+                        h=state.h, newton_iterations=state.newton_iterations,
+                        released=problem.energy_released)
         samples.append(sample)
         if progress is not None:
             progress(sample)

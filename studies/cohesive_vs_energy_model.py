@@ -1,0 +1,155 @@
+"""Cohesive-zone trajectories against the energy model (``python -m studies.cohesive_vs_energy_model``).
+
+For H = 0 the energy model grows the biofilm quasi-statically along the Griffith balance eq. (15)
+with the shipped f table. The cohesive-zone model (continuum.cohesive) has no such balance: r_b is
+wherever the interface broke. As sigma_max grows at fixed Gamma (fixed M) the cohesive length
+l_c = 4 Gamma / sigma_max^2 shrinks and the cohesive r_b(V) must approach the energy model's.
+
+Cases (distributed over MPI ranks, one trajectory per rank at a time):
+
+* M = 10 (delamination) for several sigma_max / mu up to V = V_max, level 0, plus the middle
+  sigma_max at level 1 (mesh convergence);
+* optionally (``--regimes``) M = 10 to V = 1e3 (exponent of r_b ~ V^a at large V, expected 2/5) and
+  M = 0.01 to V = 1e3 (cavitation: r_b stays r_i).
+
+Writes ``summary.json``, ``trajectories.csv`` and ``cohesive_vs_energy_model.png`` under ``--out``.
+"""
+
+import argparse
+import json
+import math
+import os
+import time
+
+import numpy as np
+from mpi4py import MPI
+
+from continuum.cohesive import delaminate
+from continuum.growth import onset_volume, quasi_static_radius, write_csv_atomic
+from continuum.regimes import save_figure
+
+SIGMAS = (0.5, 1.0, 2.0)
+M_DELAMINATION = 10.0
+M_CAVITATION = 0.01
+
+
+def cases(sigmas, V_max, regimes, mesh_check=True):
+    """(name, M, sigma_max, V_max, level) of every trajectory of the study."""
+    out = [(f"M10_s{s:g}_l0", M_DELAMINATION, s, V_max, 0) for s in sigmas]
+    if mesh_check:
+        mid = sigmas[len(sigmas) // 2]
+        out.append((f"M10_s{mid:g}_l1", M_DELAMINATION, mid, V_max, 1))
+    if regimes:
+        out.append(("M10_s1_l0_V1e3", M_DELAMINATION, 1.0, 1e3, 0))
+        out.append(("M0.01_s1_l0_V1e3", M_CAVITATION, 1.0, 1e3, 0))
+    return out
+
+
+def run_case(name, M, sigma, V_max, level, per_decade):
+    """One trajectory on this rank; a dict of its samples and summary."""
+    result = delaminate(M, V_max, sigma_max=sigma, level=level, per_decade=per_decade,
+                        comm=MPI.COMM_SELF)
+    rows = [dict(s.as_dict(), r_b_model=quasi_static_radius(s.V, M)) for s in result.samples]
+    return {"name": name, "summary": result.summary(), "samples": rows}
+
+
+def compare(record, r_min=2.0):
+    """Largest relative r_b difference to the energy model once r_b(model) >= r_min, and V* ratio."""
+    rows = [r for r in record["samples"] if r["r_b_model"] >= r_min]
+    diff = max((abs(r["r_b"] / r["r_b_model"] - 1.0) for r in rows), default=None)
+    s = record["summary"]
+    v_star = s["V_star"] / s["V_star_energy_model"] if s["V_star"] else None
+    return {"max_rel_diff_r_b": diff, "V_star_ratio": v_star}
+
+
+def exponent(record, V_min=100.0):
+    """Fitted d ln r_b / d ln V over V >= V_min."""
+    rows = [r for r in record["samples"] if r["V"] >= V_min]
+    if len(rows) < 2:
+        return None
+    V = np.log([r["V"] for r in rows])
+    r = np.log([r["r_b"] for r in rows])
+    return float(np.polyfit(V, r, 1)[0])
+
+
+def figure(records, path):
+    """r_b(V) of every trajectory with the energy model, and the relative difference."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
+    models = {}
+    for rec in records:
+        V = np.array([r["V"] for r in rec["samples"]])
+        rb = np.array([r["r_b"] for r in rec["samples"]])
+        model = np.array([r["r_b_model"] for r in rec["samples"]])
+        s = rec["summary"]
+        label = f"M={s['M']:g}, $\\sigma_{{max}}$={s['sigma_max']:g}$\\mu$, level {s['level']}"
+        ax.loglog(V, rb, "-o", ms=3, label=label)
+        models.setdefault(s["M"], (V, model))
+        keep = model >= 1.0
+        bx.semilogx(V[keep], rb[keep] / model[keep] - 1.0, "-o", ms=3, label=label)
+    for M, (V, model) in models.items():
+        ax.loglog(V, model, "k--", lw=1, label=f"energy model, M={M:g}")
+    ax.set_xlabel("V / r_i^3")
+    ax.set_ylabel("r_b / r_i")
+    ax.legend(fontsize=7)
+    bx.axhline(0.0, color="k", lw=0.5)
+    bx.axhspan(-0.05, 0.05, color="0.9")
+    bx.set_xlabel("V / r_i^3")
+    bx.set_ylabel("r_b (cohesive) / r_b (energy model) - 1")
+    fig.tight_layout()
+    save_figure(fig, path)
+    plt.close(fig)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="out/cohesive_vs_energy_model")
+    parser.add_argument("--sigmas", type=float, nargs="+", default=list(SIGMAS))
+    parser.add_argument("--V-max", type=float, default=30.0)
+    parser.add_argument("--per-decade", type=int, default=8)
+    parser.add_argument("--regimes", action="store_true",
+                        help="also M = 10 and M = 0.01 to V = 1e3 (slow)")
+    parser.add_argument("--quick", action="store_true",
+                        help="two sigmas to V = 1.5, no mesh check (for tests)")
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.sigmas, args.V_max, args.per_decade = [0.7, 1.4], 1.5, 4
+    comm = MPI.COMM_WORLD
+    todo = cases(sorted(args.sigmas), args.V_max, args.regimes, mesh_check=not args.quick)
+    t0 = time.perf_counter()
+    mine = [run_case(*case, args.per_decade) for case in todo[comm.rank::comm.size]]
+    gathered = comm.gather(mine, root=0)
+    if comm.rank != 0:
+        return None
+    records = sorted((r for part in gathered for r in part), key=lambda r: r["name"])
+    summary = {"seconds": time.perf_counter() - t0, "mpi_ranks": comm.size, "cases": {}}
+    for rec in records:
+        entry = dict(rec["summary"], **compare(rec))
+        if rec["summary"]["V"] >= 1e3:
+            entry["exponent_V_ge_100"] = exponent(rec)
+        summary["cases"][rec["name"]] = entry
+    os.makedirs(args.out, exist_ok=True)
+    names = ["case", "V", "r_b", "r_b_model", "process_zone", "p", "U_e", "dissipated", "work",
+             "h", "theta_deg", "energy_balance_error"]
+    rows = [[rec["name"]] + [r[k] for k in names[1:]] for rec in records for r in rec["samples"]]
+    write_csv_atomic(os.path.join(args.out, "trajectories.csv"),
+                     ["# python -m studies.cohesive_vs_energy_model; units r_i, mu"], names, rows)
+    figure(records, os.path.join(args.out, "cohesive_vs_energy_model.png"))
+    tmp = os.path.join(args.out, ".summary.json.tmp")
+    with open(tmp, "w") as fh:
+        json.dump(summary, fh, indent=1)
+    os.replace(tmp, os.path.join(args.out, "summary.json"))
+    for name, entry in summary["cases"].items():
+        print(f"{name}: r_b={entry['r_b']:.4g} (model {entry['r_b_energy_model']:.4g}), "
+              f"max |diff| at r_b>=2: {entry['max_rel_diff_r_b']}, V*/V*_model: "
+              f"{entry['V_star_ratio']}, energy balance max {entry['max_energy_balance_error']:.2e}, "
+              f"{entry['seconds']:.0f} s")
+    return summary
+
+
+if __name__ == "__main__":
+    main()

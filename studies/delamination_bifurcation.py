@@ -1,0 +1,206 @@
+"""Is there a dome–lens bifurcation in the cohesive-zone model? (``python -m studies.delamination_bifurcation``)
+
+The energy model predicts a smooth passage from dome (cavitation) to lens (delamination) as M or V
+grows. Its authors name two possible causes of a bifurcation that the model lacks; both are tested
+here with continuum.cohesive, and reported whichever way they come out:
+
+1. **Hysteretic initiation.** A defect edge that is harder to open than the rest of the interface
+   (toughness raised by a factor A within a distance ell of r = r_i) must be overcome at a larger
+   volume; past it the front meets the ordinary interface with too much energy at hand, and under
+   volume control it can only jump (a snap-through, which Newton meets as a step that fails at any
+   size; :meth:`continuum.cohesive.CohesiveBlister.relax_to` crosses it). The study sweeps M and
+   records every jump of r_b and of the contact angle.
+2. **Random adhesion.** Gamma(r) = Gamma_0 exp(s g(r) - s^2/2) with g a seeded, unit-variance
+   Gaussian field of correlation length ell along r (a sum of random Fourier modes); the final
+   contact angles of many realisations are tested for bimodality (Sarle's bimodality coefficient
+   b = (skew^2 + 1) / (kurtosis + 3 (n-1)^2 / ((n-2)(n-3))); b > 5/9 suggests two modes).
+
+Realisations and sweep points are distributed over MPI ranks (one trajectory per rank at a time).
+Writes ``summary.json``, ``initiation.csv``, ``random.csv`` and ``delamination_bifurcation.png``.
+"""
+
+import argparse
+import json
+import math
+import os
+import time
+
+import numpy as np
+from mpi4py import MPI
+
+from continuum.cohesive import CohesiveBlister, default_fine_radius, trajectory, volume_path
+from continuum.growth import quasi_static_radius, write_csv_atomic
+from continuum.regimes import save_figure
+
+
+def tough_edge(A, ell):
+    """Toughness multiplier 1 + (A - 1) exp(-(r - 1) / ell) for r >= 1 (initiation barrier)."""
+    def multiplier(r):
+        return 1.0 + (A - 1.0) * np.exp(-np.maximum(r - 1.0, 0.0) / ell)
+    return multiplier
+
+
+def random_toughness(seed, spread, ell, modes=64, r_max=50.0):
+    """A seeded lognormal toughness multiplier exp(s g(r) - s^2 / 2), <multiplier> = 1.
+
+    g is a stationary Gaussian field of unit variance and correlation ~ exp(-(dr / ell)^2 / 2),
+    built from ``modes`` random cosines (wavenumbers from the matching spectral density).
+    """
+    rng = np.random.default_rng(seed)
+    k = rng.normal(0.0, 1.0 / ell, size=modes)
+    phase = rng.uniform(0.0, 2.0 * math.pi, size=modes)
+
+    def multiplier(r):
+        r = np.asarray(r, dtype=float)
+        g = math.sqrt(2.0 / modes) * np.cos(np.multiply.outer(r, k) + phase).sum(axis=-1)
+        return np.exp(spread * g - 0.5 * spread**2)
+    return multiplier
+
+
+def run(M, sigma, V_max, level, toughness, per_decade, r_fine=None):
+    """A trajectory with snap-through crossing; (samples, snaps, seconds)."""
+    t0 = time.perf_counter()
+    r_fine = r_fine or default_fine_radius(M, V_max, sigma)
+    problem = CohesiveBlister(M, sigma, r_fine=r_fine, level=level, toughness=toughness,
+                              comm=MPI.COMM_SELF)
+    snaps = []
+    samples = trajectory(problem, volume_path(V_max, 1e-2, per_decade), snaps=snaps)
+    return samples, snaps, time.perf_counter() - t0
+
+
+def jumps(samples, threshold=0.05):
+    """Output steps where r_b grew by more than ``threshold`` relative per 1 % of volume."""
+    out = []
+    for a, b in zip(samples, samples[1:]):
+        rate = (b.r_b / a.r_b - 1.0) / max(math.log(b.V / a.V) / math.log(1.01), 1e-300)
+        if rate > threshold:
+            out.append({"V_from": a.V, "V_to": b.V, "r_b_from": a.r_b, "r_b_to": b.r_b,
+                        "theta_from": a.theta_deg, "theta_to": b.theta_deg})
+    return out
+
+
+def bimodality_coefficient(values):
+    """Sarle's b (finite-sample form); > 5/9 ~ 0.556 suggests bimodality."""
+    x = np.asarray(values, dtype=float)
+    n = x.size
+    if n < 4 or np.std(x) == 0.0:
+        return None
+    z = (x - x.mean()) / x.std()
+    skew = float(np.mean(z**3)) * math.sqrt(n * (n - 1)) / (n - 2)
+    kurt = ((n + 1) * float(np.mean(z**4)) - 3 * (n - 1)) * (n - 1) / ((n - 2) * (n - 3))
+    return (skew**2 + 1.0) / (kurt + 3.0 * (n - 1) ** 2 / ((n - 2) * (n - 3)))
+
+
+def figure(initiation, random_runs, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+    ax, bx, cx = axes
+    for rec in initiation:
+        V = [s["V"] for s in rec["samples"]]
+        ax.semilogx(V, [s["r_b"] for s in rec["samples"]], "-o", ms=2,
+                    label=f"M={rec['M']:g}, A={rec['A']:g}")
+        bx.semilogx(V, [s["theta_deg"] for s in rec["samples"]], "-o", ms=2)
+        for snap in rec["snaps"]:
+            ax.annotate("", xy=(snap["V"], snap["r_b_after"]), xytext=(snap["V"], snap["r_b_before"]),
+                        arrowprops={"arrowstyle": "->", "color": "r"})
+    ax.set_xlabel("V / r_i^3")
+    ax.set_ylabel("r_b / r_i")
+    ax.legend(fontsize=7)
+    bx.set_xlabel("V / r_i^3")
+    bx.set_ylabel("contact angle (deg)")
+    thetas = [rec["theta_final"] for rec in random_runs]
+    if thetas:
+        cx.hist(thetas, bins=max(5, len(thetas) // 2), color="0.5")
+    cx.set_xlabel("final contact angle (deg), random Gamma")
+    cx.set_ylabel("realisations")
+    fig.tight_layout()
+    save_figure(fig, path)
+    plt.close(fig)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="out/delamination_bifurcation")
+    parser.add_argument("--M", type=float, nargs="+", default=[1.0, 3.0, 10.0],
+                        help="moduli of the initiation sweep")
+    parser.add_argument("--A", type=float, default=4.0, help="toughness factor at the edge")
+    parser.add_argument("--ell", type=float, default=0.1, help="width of the tough edge / r_i")
+    parser.add_argument("--sigma-max", type=float, default=1.0)
+    parser.add_argument("--V-max", type=float, default=30.0)
+    parser.add_argument("--realisations", type=int, default=12)
+    parser.add_argument("--random-M", type=float, default=1.0)
+    parser.add_argument("--spread", type=float, default=0.5, help="s.d. of ln Gamma")
+    parser.add_argument("--random-ell", type=float, default=0.3, help="correlation length / r_i")
+    parser.add_argument("--per-decade", type=int, default=8)
+    parser.add_argument("--quick", action="store_true", help="one M, two realisations, V = 3")
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.M, args.V_max, args.realisations, args.per_decade = [10.0], 3.0, 2, 4
+    comm = MPI.COMM_WORLD
+    t0 = time.perf_counter()
+    tasks = [("initiation", M, args.A) for M in args.M] + [("initiation", M, 1.0) for M in args.M]
+    tasks += [("random", args.random_M, seed) for seed in range(args.realisations)]
+    mine = []
+    for kind, M, extra in tasks[comm.rank::comm.size]:
+        if kind == "initiation":
+            toughness = tough_edge(extra, args.ell) if extra != 1.0 else None
+        else:
+            toughness = random_toughness(extra, args.spread, args.random_ell)
+        samples, snaps, seconds = run(M, args.sigma_max, args.V_max, 0, toughness, args.per_decade)
+        rec = {"kind": kind, "M": M, "samples": [s.as_dict() for s in samples], "snaps": snaps,
+               "seconds": seconds, "jumps": jumps(samples),
+               "theta_final": samples[-1].theta_deg, "r_b_final": samples[-1].r_b}
+        rec["A" if kind == "initiation" else "seed"] = extra
+        mine.append(rec)
+    gathered = comm.gather(mine, root=0)
+    if comm.rank != 0:
+        return None
+    records = [r for part in gathered for r in part]
+    initiation = sorted((r for r in records if r["kind"] == "initiation"), key=lambda r: (r["A"], r["M"]))
+    random_runs = sorted((r for r in records if r["kind"] == "random"), key=lambda r: r["seed"])
+    thetas = [r["theta_final"] for r in random_runs]
+    summary = {
+        "seconds": time.perf_counter() - t0, "mpi_ranks": comm.size, "sigma_max": args.sigma_max,
+        "V_max": args.V_max,
+        "initiation": [{"M": r["M"], "A": r["A"], "snaps": r["snaps"], "jumps": r["jumps"],
+                        "r_b_final": r["r_b_final"], "theta_final": r["theta_final"],
+                        "r_b_energy_model": quasi_static_radius(args.V_max, r["M"]),
+                        "seconds": r["seconds"]} for r in initiation],
+        "random": {"M": args.random_M, "spread": args.spread, "ell": args.random_ell,
+                   "theta_final": thetas, "r_b_final": [r["r_b_final"] for r in random_runs],
+                   "snaps": sum(len(r["snaps"]) for r in random_runs),
+                   "bimodality_coefficient": bimodality_coefficient(thetas),
+                   "bimodal": (bimodality_coefficient(thetas) or 0.0) > 5.0 / 9.0},
+    }
+    os.makedirs(args.out, exist_ok=True)
+    names = ["M", "A", "V", "r_b", "theta_deg", "p", "energy_balance_error"]
+    write_csv_atomic(os.path.join(args.out, "initiation.csv"),
+                     ["# python -m studies.delamination_bifurcation; units r_i, mu"], names,
+                     [[r["M"], r["A"]] + [s[k] for k in names[2:]] for r in initiation
+                      for s in r["samples"]])
+    write_csv_atomic(os.path.join(args.out, "random.csv"),
+                     ["# python -m studies.delamination_bifurcation; units r_i, mu"],
+                     ["seed", "theta_final_deg", "r_b_final", "snaps"],
+                     [[r["seed"], r["theta_final"], r["r_b_final"], len(r["snaps"])]
+                      for r in random_runs])
+    figure(initiation, random_runs, os.path.join(args.out, "delamination_bifurcation.png"))
+    tmp = os.path.join(args.out, ".summary.json.tmp")
+    with open(tmp, "w") as fh:
+        json.dump(summary, fh, indent=1)
+    os.replace(tmp, os.path.join(args.out, "summary.json"))
+    for r in summary["initiation"]:
+        print(f"M={r['M']:g} A={r['A']:g}: snaps {len(r['snaps'])}, jumps {len(r['jumps'])}, "
+              f"r_b={r['r_b_final']:.3f} (model {r['r_b_energy_model']:.3f}), "
+              f"theta={r['theta_final']:.2f} deg")
+    rnd = summary["random"]
+    print(f"random Gamma: theta = {np.round(thetas, 2).tolist()}, bimodality coefficient "
+          f"{rnd['bimodality_coefficient']}, bimodal: {rnd['bimodal']}")
+    return summary
+
+
+if __name__ == "__main__":
+    main()
