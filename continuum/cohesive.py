@@ -459,6 +459,7 @@ class Delamination:
     samples: list
     seconds: float
     mpi_ranks: int
+    cpu_seconds: float = 0.0
 
     @property
     def onset_bracket(self):
@@ -470,9 +471,21 @@ class Delamination:
 
     @property
     def V_star(self):
-        """Onset of delamination: the geometric mean of :attr:`onset_bracket` (None: cavitation)."""
+        """Onset of delamination (None: cavitation to the end).
+
+        r_b - 1 grows linearly with V - V* just past the onset, so V* is extrapolated back from the
+        first two samples that have delaminated, and kept inside :attr:`onset_bracket` (its
+        geometric mean when only one sample has delaminated).
+        """
         bracket = self.onset_bracket
-        return None if bracket is None else math.sqrt(bracket[0] * bracket[1])
+        if bracket is None:
+            return None
+        after = [s for s in self.samples if s.r_b > 1.0][:2]
+        if len(after) < 2 or after[1].r_b <= after[0].r_b:
+            return math.sqrt(bracket[0] * bracket[1])
+        b, c = after
+        V_star = b.V - (b.r_b - 1.0) * (c.V - b.V) / (c.r_b - b.r_b)
+        return min(max(V_star, bracket[0]), bracket[1])
 
     def summary(self):
         """The JSON summary of ``biofilm delaminate``."""
@@ -493,7 +506,7 @@ class Delamination:
             "cohesive_length": self.cohesive_length, "h_min": self.h_min, "r_fine": self.r_fine,
             "front_within_fine_mesh": bool(last.r_b + last.process_zone < self.r_fine),
             "dofs": self.dofs, "samples": len(self.samples), "seconds": self.seconds,
-            "mpi_ranks": self.mpi_ranks,
+            "cpu_seconds": self.cpu_seconds, "mpi_ranks": self.mpi_ranks,
         }
 
     def write_csv(self, path):
@@ -543,7 +556,7 @@ def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVE
     if not 1.0 < max_step_ratio <= 4.0:
         raise ValueError(f"max_step_ratio must lie in (1, 4], got {max_step_ratio!r}")
     per_decade = validate.integer("per_decade", per_decade, minimum=1)
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     if r_fine is None:
         r_fine = default_fine_radius(M, V_max, sigma_max, 0.5 if nu == 0.5 else nu)
     problem = CohesiveBlister(M, sigma_max, r_fine=r_fine, level=level, nu=nu, opened=opened,
@@ -552,7 +565,8 @@ def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVE
     result = Delamination(M=M, sigma_max=sigma_max, nu=problem.nu, level=problem.level,
                           opened=opened, r_fine=problem.r_fine, h_min=problem.h_min,
                           cohesive_length=problem.cohesive_length, dofs=problem.dofs,
-                          samples=samples, seconds=time.perf_counter() - t0, mpi_ranks=comm.size)
+                          samples=samples, seconds=time.perf_counter() - t0, mpi_ranks=comm.size,
+                          cpu_seconds=time.process_time() - cpu0)
     if problem_out is not None:
         problem_out.append(problem)
     return result

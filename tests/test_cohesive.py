@@ -112,3 +112,17 @@ def test_cli_same_under_mpirun_2(run_cli, tmp_path):
     for key in ("r_b", "U_e", "dissipated", "p", "h"):
         assert two[key] == pytest.approx(one[key], rel=1e-7), key
     assert (tmp_path / "serial.csv").read_text().splitlines()[3:] != []
+
+
+def test_comparison_study_quick_mode_trend(tmp_path):
+    # The cohesive r_b(V) must approach the energy model's as sigma_max grows at fixed Gamma.
+    from studies import cohesive_vs_energy_model as study
+
+    summary = study.main(["--quick", "--out", str(tmp_path)])
+    low, high = summary["cases"]["M10_s0.7_l0"], summary["cases"]["M10_s1.4_l0"]
+    assert high["r_b"] > low["r_b"]  # a weaker interface lags: the process zone carries load
+    gap_low = abs(low["r_b"] / low["r_b_energy_model"] - 1.0)
+    gap_high = abs(high["r_b"] / high["r_b_energy_model"] - 1.0)
+    assert gap_high < 0.7 * gap_low
+    for name in ("summary.json", "trajectories.csv", "cohesive_vs_energy_model.png"):
+        assert (tmp_path / name).stat().st_size > 0
