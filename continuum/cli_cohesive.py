@@ -23,14 +23,18 @@ def configure(parser):
     parser.add_argument("--V-start", type=float, default=1e-2, help="first output volume (default 1e-2)")
     parser.add_argument("--per-decade", type=int, default=8, help="output volumes per decade (default 8)")
     parser.add_argument("--out", default=None, help="write the trajectory CSV here (atomic)")
+    parser.add_argument("--profile", metavar="CSV", default=None,
+                        help="write the deformed base at V-max (R, r, z, kappa/delta_c) to CSV")
     parser.add_argument("--save-fields", metavar="DIR", default=None,
                         help="write the final displacement and history to DIR/delamination.pvd")
 
 
 def run(args):
     """Run :func:`continuum.cohesive.delaminate` from parsed arguments."""
-    if args.out is not None and not args.out.endswith(".csv"):
-        raise ValueError(f"--out must name a .csv file, got {args.out!r}")
+    for name in ("out", "profile"):
+        value = getattr(args, name)
+        if value is not None and not value.endswith(".csv"):
+            raise ValueError(f"--{name} must name a .csv file, got {value!r}")
     comm = MPI.COMM_WORLD
     bar = None
     if comm.rank == 0 and sys.stderr.isatty():
@@ -47,12 +51,20 @@ def run(args):
     try:
         result = delaminate(args.M, args.V_max, args.sigma_max, args.nu, args.level, args.opened,
                             V_start=args.V_start, per_decade=args.per_decade, comm=comm,
-                            progress=progress, problem_out=problems if args.save_fields else None)
+                            progress=progress,
+                            problem_out=problems if (args.save_fields or args.profile) else None)
     finally:
         if bar is not None:
             bar.close()
     if args.out and comm.rank == 0:
         result.write_csv(args.out)
+    if args.profile:
+        from continuum.growth import write_csv_atomic
+
+        rows = problems[0].profile()
+        if comm.rank == 0:
+            write_csv_atomic(args.profile, [f"# biofilm delaminate: deformed base at V={args.V_max!r}; "
+                                            "units r_i"], ["R", "r", "z", "kappa_over_delta_c"], rows)
     if args.save_fields:
         from continuum import _dolfinx as dfx
 
@@ -65,4 +77,6 @@ def run(args):
     summary = result.summary()
     if args.out:
         summary["csv"] = args.out
+    if args.profile:
+        summary["profile"] = args.profile
     return summary

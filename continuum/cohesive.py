@@ -325,6 +325,29 @@ class CohesiveBlister(Blister):
         r_soft = _crossing(r, k, 1.0 / 3.0)
         return r_b, max(r_soft - r_b, 0.0)
 
+    def profile(self):
+        """The deformed base (defect and interface) as rows (R, r, z, kappa / delta_c), sorted by R.
+
+        R is the reference radius, (r, z) = (R + u_r, u_z) the deformed position of the gel's face,
+        and kappa / delta_c >= 1 where the interface has broken (0 on the defect).
+        """
+        if not hasattr(self, "_face_dofs"):
+            fdim = self.mesh.topology.dim - 1
+            facets = np.concatenate([self.facets.find(DEFECT), self.facets.find(INTERFACE)])
+            dofs = dolfinx.fem.locate_dofs_topological(self.Q, fdim, facets)
+            self._face_dofs = dofs[dofs < self.Q.dofmap.index_map.size_local]
+            self._on_defect = self.Q.tabulate_dof_coordinates()[self._face_dofs, 0] < 1.0
+        dofs = self._face_dofs
+        R = self.Q.tabulate_dof_coordinates()[dofs, 0]
+        delta_c = 16.0 * self.gamma.x.array[dofs] / (9.0 * self.law.sigma_max)
+        k = np.where(self._on_defect, 0.0, self.kappa.x.array[dofs] / delta_c)
+        local = np.column_stack([R, R + self.w.x.array[self._ur_dofs[dofs]],
+                                 self.w.x.array[self._uz_dofs[dofs]], k])
+        rows = np.concatenate(self.comm.allgather(local))
+        rows = rows[np.argsort(rows[:, 0], kind="stable")]
+        _, unique = np.unique(rows[:, 0], return_index=True)
+        return rows[unique]
+
     def energies(self):
         """(U_e, interface energy, dissipated): the stored gel energy and the interface's shares."""
         return self.scalar("energy"), self.scalar("interface"), self.scalar("dissipated")
