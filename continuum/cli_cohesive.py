@@ -20,6 +20,8 @@ def configure(parser):
                         help=f"mesh level: base cells min(0.04, l_c/10) / 2^level (default {DEFAULT_LEVEL})")
     parser.add_argument("--opened", choices=OPENED, default="damage",
                         help="where the pressure acts on the interface (default damage)")
+    parser.add_argument("--pressure", choices=("continuous", "dg0", "dg1"), default="continuous",
+                        help="pressure space: continuous (Taylor-Hood, default), dg0 or dg1")
     parser.add_argument("--V-start", type=float, default=1e-2, help="first output volume (default 1e-2)")
     parser.add_argument("--per-decade", type=int, default=8, help="output volumes per decade (default 8)")
     parser.add_argument("--out", default=None, help="write the trajectory CSV here (atomic)")
@@ -50,7 +52,8 @@ def run(args):
 
     try:
         result = delaminate(args.M, args.V_max, args.sigma_max, args.nu, args.level, args.opened,
-                            V_start=args.V_start, per_decade=args.per_decade, comm=comm,
+                            V_start=args.V_start, per_decade=args.per_decade,
+                            pressure=args.pressure, comm=comm,
                             progress=progress,
                             problem_out=problems if (args.save_fields or args.profile) else None)
     finally:

@@ -61,6 +61,7 @@ OPENED_RAMP_START = {"damage": None, "opening": 0.0, "softening": 1.0 / 3.0}
 OPENED = tuple(OPENED_RAMP_START)
 DEFAULT_SIGMA_MAX = 1.0  # units of mu
 DEFAULT_LEVEL = 0
+CONTACT_STIFFNESS = 100.0  # floor of the compression penalty, mu / r_i
 H_LEVEL0 = 0.04  # base cell size at level 0, units of r_i
 CELLS_PER_COHESIVE_LENGTH = 10  # at level 0, doubled per level
 
@@ -146,7 +147,9 @@ def interface_energy_density(u, kappa_hist, gamma, law):
     phi, S = envelope(kappa, gamma, law)
     dissipated = phi - 0.5 * S * kappa**2
     K0 = 27.0 * law.sigma_max**2 / (4.0 * 16.0 / 9.0 * gamma)
-    contact = 0.5 * K0 * ufl.min_value(u[1], 0.0) ** 2
+    # At least CONTACT_STIFFNESS mu / r_i: a weak, tough interface (M = 0.01, sigma_max = mu has
+    # K0 = 0.08) would otherwise let the gel sink deep into the glass.
+    contact = 0.5 * ufl.max_value(K0, CONTACT_STIFFNESS) * ufl.min_value(u[1], 0.0) ** 2
     return dissipated + 0.5 * S * lam2 + contact, dissipated, kappa
 
 
@@ -191,6 +194,8 @@ class CohesiveBlister(Blister):
         Multiplier of Gamma as a function of r (numpy array in, array out), for random toughness.
     R_out_factor : float
         The gel is truncated at R_out = R_out_factor * r_fine.
+    pressure : {"continuous", "dg0", "dg1"}
+        Pressure space of :class:`Blister` (Taylor-Hood by default).
     """
 
     # Points of the base that switch between loading and unloading make Newton's convergence
@@ -199,7 +204,7 @@ class CohesiveBlister(Blister):
 
     def __init__(self, M, sigma_max=DEFAULT_SIGMA_MAX, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
                  opened="damage", beta=1.0, toughness=None,
-                 R_out_factor=50.0, comm=MPI.COMM_WORLD):
+                 R_out_factor=50.0, pressure="continuous", comm=MPI.COMM_WORLD):
         self.M = validate.positive("M", M)
         self.law = CubicLaw(fracture_energy(M), validate.positive("sigma_max", sigma_max), beta)
         self.opened = validate.choice("opened", opened, OPENED)
@@ -211,7 +216,8 @@ class CohesiveBlister(Blister):
         level = validate.integer("level", level, minimum=0)
         self.h_min = min(H_LEVEL0, self.cohesive_length / CELLS_PER_COHESIVE_LENGTH) / 2.0**level
         self._toughness = toughness
-        super().__init__(level=level, R_out=R_out_factor * self.r_fine, nu=nu, comm=comm)
+        super().__init__(level=level, R_out=R_out_factor * self.r_fine, nu=nu, pressure=pressure,
+                         comm=comm)
         self._forms["interface"] = dolfinx.fem.form(self._interface_energy)
         self._forms["dissipated"] = dolfinx.fem.form(self._dissipated)
         self.work = 0.0
@@ -549,7 +555,7 @@ class Delamination:
 
 def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVEL, opened="damage",
                V_start=1e-2, per_decade=8, r_fine=None, toughness=None, max_step_ratio=1.25,
-               comm=MPI.COMM_WORLD, progress=None, problem_out=None):
+               pressure="continuous", comm=MPI.COMM_WORLD, progress=None, problem_out=None):
     """Grow the biofilm from V_start to V_max on the cohesive interface; a :class:`Delamination`.
 
     Parameters
@@ -560,7 +566,7 @@ def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVE
         Final volume in units of r_i^3.
     sigma_max : float
         Interface strength in units of mu.
-    nu, level, opened, toughness
+    nu, level, opened, toughness, pressure
         See :class:`CohesiveBlister`.
     V_start, per_decade : float, int
         First output volume and output volumes per decade.
@@ -583,7 +589,7 @@ def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVE
     if r_fine is None:
         r_fine = default_fine_radius(M, V_max, sigma_max, 0.5 if nu == 0.5 else nu)
     problem = CohesiveBlister(M, sigma_max, r_fine=r_fine, level=level, nu=nu, opened=opened,
-                              toughness=toughness, comm=comm)
+                              toughness=toughness, pressure=pressure, comm=comm)
     samples = trajectory(problem, volume_path(V_max, V_start, per_decade), max_step_ratio, progress)
     result = Delamination(M=M, sigma_max=sigma_max, nu=problem.nu, level=problem.level,
                           opened=opened, r_fine=problem.r_fine, h_min=problem.h_min,
