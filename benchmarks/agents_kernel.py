@@ -1,0 +1,56 @@
+"""Cost of one force evaluation and of one neighbour-list build at the state of a checkpoint.
+
+    /usr/bin/python3 benchmarks/agents_kernel.py OUT_DIR [--repeats 300]
+
+OUT_DIR holds a ``checkpoint.npz`` of a run (``benchmarks/agents_runs.py --out OUT_DIR``). Prints
+the scene size, the number of listed pairs, and the CPU time (``time.process_time``: less
+sensitive than wall time to other jobs on the shared machine) per packed-rate evaluation (what
+every RKC stage calls) and per list build.
+"""
+
+import argparse
+import json
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+
+from agents.forces import build_lists  # noqa: E402
+from agents.simulation import Simulation  # noqa: E402
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("out")
+    ap.add_argument("--repeats", type=int, default=300)
+    args = ap.parse_args(argv)
+    sim = Simulation.resume(args.out)
+    mobile = sim._mobile()
+    gpos, bonded = sim._gel_arrays()
+    cells = sim.cells
+    y = sim.stepper._pack(cells, gpos, mobile)
+    dyn = sim.dynamics
+    work = gpos.copy()
+    dyn.packed_rate(y, cells.length, work, mobile, bonded)  # compile and build the lists
+    lists = dyn._lists
+    t = time.process_time()
+    for _ in range(args.repeats):
+        dyn.packed_rate(y, cells.length, work, mobile, bonded)
+    rate = (time.process_time() - t) / args.repeats
+    builds = max(3, args.repeats // 15)
+    t = time.process_time()
+    for _ in range(builds):
+        build_lists(cells.pos, cells.ori, cells.length, gpos, mobile, dyn.kp[0], dyn.kp[4], dyn.skin,
+                    True)
+    build = (time.process_time() - t) / builds
+    row = {"cells": cells.n, "gel_particles": int(gpos.shape[0]), "gel_mobile": int(len(mobile)),
+           "cell_pairs": int(lists[1].shape[0] // 2), "cell_gel_pairs": int(lists[4].shape[0]),
+           "rate_ms_cpu": 1e3 * rate, "list_build_ms_cpu": 1e3 * build,
+           "load_average": os.getloadavg()}
+    print(json.dumps(row))
+    return row
+
+
+if __name__ == "__main__":
+    main()
