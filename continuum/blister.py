@@ -295,16 +295,37 @@ class Blister:
             history.append((energy_error, volume_error))
             self._update(self.a)
             self.P.value = float(self.P.value) + dP
-            # converged, unless the final correction inverted an element (then the next iteration
-            # backtracks it like any other step)
-            if (volume_error <= vtol and energy_error <= etol
-                    and np.isfinite(self.scalar("energy"))):
+            # Converged when this correction was small and the corrected state meets the volume
+            # (checked after the update: one scalar assembly, where waiting for the next iteration
+            # would cost a factorisation), unless the correction inverted an element (then the next
+            # iteration backtracks it like any other step).
+            if energy_error <= etol and self._accept(V_target, vtol, volume_error,
+                                                     energy_error <= self.early_accept * etol):
                 self.V = V_target
                 self._tangent = (self.b.copy(), gb)
                 self._converged()
                 return iteration + 1
             step, step_P, damping = self.a, dP, 1.0
         raise ConvergenceError(f"Newton did not converge in {max_iterations} iterations", history)
+
+    #: A correction below this fraction of etol may end Newton on the volume after it (see _accept):
+    #: 1 (default) saves a factorisation at most volume steps (a 71-point path on the 20-cell mesh of
+    #: the f table: 332 -> 271 factorisations); 0 waits for the next iteration as before.
+    early_accept = 1.0
+
+    def _accept(self, V_target, vtol, volume_error, tiny):
+        """Whether the corrected state is finite and has the volume V_target to ``vtol``.
+
+        ``volume_error`` is that of the state before the correction: when it already met vtol, the
+        (smaller, second-order) error after it does too. Otherwise, when the correction was ``tiny``
+        (below ``early_accept`` etol), the volume after it is checked: one scalar assembly instead of
+        another factorisation.
+        """
+        if not np.isfinite(self.scalar("energy")):
+            return False
+        if volume_error <= vtol:
+            return True
+        return tiny and bool(abs(self.scalar("volume") - V_target) <= vtol * V_target)
 
     def predict(self, V_target):
         """Tangent predictor: move along dw/dV = b / (g.b) from the last converged state."""

@@ -328,12 +328,17 @@ def path_tasks(cells=CELLS, quarters=QUARTERS, truncation=TRUNCATION_QUARTERS,
 
 
 def _schedule(tasks, size):
-    """Longest-first assignment of the paths to ``size`` ranks; cost ~ dofs ~ n^2 m (n^3 m for time)."""
+    """Longest-first assignment of the paths to ``size`` ranks.
+
+    Cost of a path ~ n^2.2 m: measured path times on P2+/P1disc (8 ... 20 cells a quarter, m = 4)
+    grow like n^2.1 (dofs like n^2 m, plus more Newton iterations on finer meshes).
+    """
     loads, owner = [0.0] * size, {}
-    for task in sorted(tasks, key=lambda t: -(t[0] ** 3 * t[1])):
+    cost = {t: t[0] ** 2.2 * t[1] for t in tasks}
+    for task in sorted(tasks, key=lambda t: -cost[t]):
         k = int(np.argmin(loads))
         owner[task] = k
-        loads[k] += task[0] ** 3 * task[1]
+        loads[k] += cost[task]
     return owner
 
 
