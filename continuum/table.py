@@ -1,19 +1,27 @@
-"""Tabulate the energy function f(x) by finite elements, with Richardson error bars.
+"""Tabulate the energy function f(x) by finite elements, with error bars.
 
-For each refinement level the volume is walked once along a logarithmic path through all table points
-(the solution at one x is the initial guess for the next). Two levels give the discretisation error of
-the finer one,
+Two methods; on each mesh the volume is walked once along a logarithmic path through all table points
+(the solution at one x is the initial guess for the next).
 
-    err_f = |f_fine - f_coarse| / (2^q - 1),   q = 2,
+**Extrapolated** (:func:`build_extrapolated_table`, the shipped default): P2+bubble / P1disc on five
+square-cell meshes of one similar family (8 ... 20 cells a quarter), extrapolated at every x to zero
+cell size by least squares in 1/n, with err_disc from the spread of several extrapolation models; the
+truncation at R_out corrected from a cheap mesh solved at larger R_out (err_trunc); the finest mesh's
+gel-volume defect as err_incomp; the large-x asymptote f = p_inf x - 2 c x^(1/2) + d fitted over
+several ranges and meshes (:func:`large_x_asymptotics`), written into the header and as
+``source=asymptote`` rows beyond the FEM range. Under ``mpirun -n K`` whole paths (meshes) are spread
+over the ranks, longest first.
 
-the order q being the one measured on these meshes (docs/energy-function.md). Points the FEM cannot
-reach are filled from the large-x asymptote f = p_inf x - 2 c x^(1/2) + d (so p = p_inf - c x^(-1/2),
-F = c x^(1/2) - d), fitted to the last FEM points and labelled ``source=fit``; its error is estimated by
-refitting without the last FEM points.
+**Richardson** (:func:`build_table`, ``--method richardson``, the issue-3 table): two refinement
+levels of the default Taylor-Hood mesh,
 
-Under ``mpirun -n K`` the x points are cut into K contiguous chunks, one a rank, each solved serially
-(a rank walks the volume from zero to the start of its chunk); rank 0 writes the one CSV, under a
-temporary name renamed when complete.
+    err_f = |f_fine - f_coarse| / (2^q - 1),   q = 2;
+
+points the FEM cannot reach are filled from the large-x asymptote fitted to the last FEM points
+(``source=fit``, error by refitting without them). Under ``mpirun -n K`` the x points are cut into K
+contiguous chunks, one a rank (a rank walks the volume from zero to the start of its chunk).
+
+Rank 0 writes the one CSV, under a temporary name renamed when complete.
 """
 
 import csv
