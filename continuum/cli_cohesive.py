@@ -22,6 +22,8 @@ def configure(parser):
                         help="where the pressure acts on the interface (default damage)")
     parser.add_argument("--pressure", choices=("continuous", "dg0", "dg1"), default="continuous",
                         help="pressure space: continuous (Taylor-Hood, default), dg0 or dg1")
+    parser.add_argument("--h-min", type=float, default=None,
+                        help="base cell size / r_i, overriding --level (paths on which nothing breaks)")
     parser.add_argument("--V-start", type=float, default=1e-2, help="first output volume (default 1e-2)")
     parser.add_argument("--per-decade", type=int, default=8, help="output volumes per decade (default 8)")
     parser.add_argument("--out", default=None, help="write the trajectory CSV here (atomic)")
@@ -53,7 +55,7 @@ def run(args):
     try:
         result = delaminate(args.M, args.V_max, args.sigma_max, args.nu, args.level, args.opened,
                             V_start=args.V_start, per_decade=args.per_decade,
-                            pressure=args.pressure, comm=comm,
+                            pressure=args.pressure, h_min=args.h_min, comm=comm,
                             progress=progress,
                             problem_out=problems if (args.save_fields or args.profile) else None)
     finally:

@@ -196,6 +196,9 @@ class CohesiveBlister(Blister):
         The gel is truncated at R_out = R_out_factor * r_fine.
     pressure : {"continuous", "dg0", "dg1"}
         Pressure space of :class:`Blister` (Taylor-Hood by default).
+    h_min : float, optional
+        Base cell size, overriding the level rule (for a path on which nothing breaks, where the
+        process zone need not be resolved).
     """
 
     # Points of the base that switch between loading and unloading make Newton's convergence
@@ -204,7 +207,7 @@ class CohesiveBlister(Blister):
 
     def __init__(self, M, sigma_max=DEFAULT_SIGMA_MAX, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
                  opened="damage", beta=1.0, toughness=None,
-                 R_out_factor=50.0, pressure="continuous", comm=MPI.COMM_WORLD):
+                 R_out_factor=50.0, pressure="continuous", h_min=None, comm=MPI.COMM_WORLD):
         self.M = validate.positive("M", M)
         self.law = CubicLaw(fracture_energy(M), validate.positive("sigma_max", sigma_max), beta)
         self.opened = validate.choice("opened", opened, OPENED)
@@ -214,7 +217,9 @@ class CohesiveBlister(Blister):
         self.cohesive_length = cohesive_length(self.law.Gamma, self.law.sigma_max,
                                                0.5 if nu == 0.5 else nu)
         level = validate.integer("level", level, minimum=0)
-        self.h_min = min(H_LEVEL0, self.cohesive_length / CELLS_PER_COHESIVE_LENGTH) / 2.0**level
+        if h_min is None:
+            h_min = min(H_LEVEL0, self.cohesive_length / CELLS_PER_COHESIVE_LENGTH) / 2.0**level
+        self.h_min = validate.positive("h_min", h_min)
         self._toughness = toughness
         super().__init__(level=level, R_out=R_out_factor * self.r_fine, nu=nu, pressure=pressure,
                          comm=comm)
@@ -555,7 +560,8 @@ class Delamination:
 
 def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVEL, opened="damage",
                V_start=1e-2, per_decade=8, r_fine=None, toughness=None, max_step_ratio=1.25,
-               pressure="continuous", comm=MPI.COMM_WORLD, progress=None, problem_out=None):
+               pressure="continuous", h_min=None, comm=MPI.COMM_WORLD, progress=None,
+               problem_out=None):
     """Grow the biofilm from V_start to V_max on the cohesive interface; a :class:`Delamination`.
 
     Parameters
@@ -566,7 +572,7 @@ def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVE
         Final volume in units of r_i^3.
     sigma_max : float
         Interface strength in units of mu.
-    nu, level, opened, toughness, pressure
+    nu, level, opened, toughness, pressure, h_min
         See :class:`CohesiveBlister`.
     V_start, per_decade : float, int
         First output volume and output volumes per decade.
@@ -589,7 +595,7 @@ def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVE
     if r_fine is None:
         r_fine = default_fine_radius(M, V_max, sigma_max, 0.5 if nu == 0.5 else nu)
     problem = CohesiveBlister(M, sigma_max, r_fine=r_fine, level=level, nu=nu, opened=opened,
-                              toughness=toughness, pressure=pressure, comm=comm)
+                              toughness=toughness, pressure=pressure, h_min=h_min, comm=comm)
     samples = trajectory(problem, volume_path(V_max, V_start, per_decade), max_step_ratio, progress)
     result = Delamination(M=M, sigma_max=sigma_max, nu=problem.nu, level=problem.level,
                           opened=opened, r_fine=problem.r_fine, h_min=problem.h_min,

@@ -10,7 +10,7 @@ Cases (distributed over MPI ranks, one trajectory per rank at a time):
 * M = 10 (delamination) for several sigma_max / mu up to V = V_max, level 0, plus the middle
   sigma_max at level 1 (mesh convergence);
 * optionally (``--regimes``) M = 10 to V = 1e3 (exponent of r_b ~ V^a at large V, expected 2/5) and
-  M = 0.01 to V = 1e3 (cavitation: r_b stays r_i).
+  M = 0.01, sigma_max = 300 mu to V = 1e3 (cavitation: r_b stays r_i).
 
 Writes ``summary.json``, ``trajectories.csv`` and ``cohesive_vs_energy_model.png`` under ``--out``.
 """
@@ -41,14 +41,19 @@ def cases(sigmas, V_max, regimes, mesh_check=True):
         out.append((f"M10_s{mid:g}_l1", M_DELAMINATION, mid, V_max, 1))
     if regimes:
         out.append(("M10_s1_l0_V1e3", M_DELAMINATION, 1.0, 1e3, 0))
-        out.append(("M0.01_s1_l0_V1e3", M_CAVITATION, 1.0, 1e3, 0))
+        # Cavitation: a strong, stiff interface on which nothing breaks, so the process zone
+        # (l_c = 2e-3 r_i) is not resolved: base cells of 0.04 r_i (h_min below).
+        out.append(("M0.01_s300_V1e3", M_CAVITATION, 300.0, 1e3, 0))
     return out
+
+
+H_MIN = {"M0.01_s300_V1e3": 0.04}
 
 
 def run_case(name, M, sigma, V_max, level, per_decade):
     """One trajectory on this rank; a dict of its samples and summary."""
     result = delaminate(M, V_max, sigma_max=sigma, level=level, per_decade=per_decade,
-                        comm=MPI.COMM_SELF)
+                        h_min=H_MIN.get(name), comm=MPI.COMM_SELF)
     rows = [dict(s.as_dict(), r_b_model=quasi_static_radius(s.V, M)) for s in result.samples]
     return {"name": name, "summary": result.summary(), "samples": rows}
 

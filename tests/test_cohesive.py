@@ -68,13 +68,16 @@ def test_interface_does_not_heal_on_unloading(stiff_path):
     assert abs(problem.work - U_e - interface) < 0.01 * problem.work
 
 
-def test_small_M_cavitates():
-    # M = 0.2 (soft gel, tough interface): the energy model's onset is far beyond V = 2, so the front
-    # must stay at the defect edge while the bulb grows.
-    problem = CohesiveBlister(0.2, sigma_max=1.0, r_fine=3.0, level=0)
-    samples = trajectory(problem, volume_path(2.0, 0.1, 2))
+def test_small_M_cavitates_like_the_clamped_blister():
+    # M = 0.2 (soft gel, tough interface): the energy model's onset is far beyond V = 4, so the front
+    # must stay at the defect edge while the bulb grows, and with a strong, stiff interface
+    # (sigma_max = 100 mu, K0 = 1.6e4 mu / r_i) the bulb is the clamped blister's: apex height
+    # h(x = V) of the shipped table. Nothing breaks, so the process zone is not resolved (h_min).
+    problem = CohesiveBlister(0.2, sigma_max=100.0, r_fine=3.0, h_min=0.04)
+    samples = trajectory(problem, volume_path(4.0, 0.1, 2), max_step_ratio=1.5)
     assert all(s.r_b == 1.0 for s in samples)
-    assert samples[-1].h > 0.5
+    h_clamped = float(load_default().h(4.0))
+    assert samples[-1].h == pytest.approx(h_clamped, rel=0.03)
 
 
 def test_bad_inputs_raise():
