@@ -42,18 +42,21 @@ def cases(sigmas, V_max, regimes, mesh_check=True):
     if regimes:
         out.append(("M10_s1_l0_V1e3", M_DELAMINATION, 1.0, 1e3, 0))
         # Cavitation: a strong, stiff interface on which nothing breaks, so the process zone
-        # (l_c = 2e-3 r_i) is not resolved: base cells of 0.04 r_i (h_min below).
+        # (l_c = 2e-3 r_i) is not resolved: base cells of 0.04 r_i (h_min below), P2/P0 (the
+        # Taylor-Hood tip fold stops Newton near V = 55 on this mesh, P2/P0 reaches 1e3).
         out.append(("M0.01_s300_V1e3", M_CAVITATION, 300.0, 1e3, 0))
     return out
 
 
 H_MIN = {"M0.01_s300_V1e3": 0.04}
+PRESSURE = {"M0.01_s300_V1e3": "dg0"}
 
 
 def run_case(name, M, sigma, V_max, level, per_decade):
     """One trajectory on this rank; a dict of its samples and summary."""
     result = delaminate(M, V_max, sigma_max=sigma, level=level, per_decade=per_decade,
-                        h_min=H_MIN.get(name), comm=MPI.COMM_SELF)
+                        h_min=H_MIN.get(name), pressure=PRESSURE.get(name, "continuous"),
+                        comm=MPI.COMM_SELF)
     rows = [dict(s.as_dict(), r_b_model=quasi_static_radius(s.V, M)) for s in result.samples]
     return {"name": name, "summary": result.summary(), "samples": rows}
 
