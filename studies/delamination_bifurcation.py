@@ -28,6 +28,7 @@ import time
 import numpy as np
 from mpi4py import MPI
 
+from continuum.blister import ConvergenceError
 from continuum.cohesive import CohesiveBlister, default_fine_radius, trajectory, volume_path
 from continuum.growth import quasi_static_radius, write_csv_atomic
 from continuum.regimes import save_figure
@@ -63,8 +64,12 @@ def run(M, sigma, V_max, level, toughness, per_decade, r_fine=None):
     r_fine = r_fine or default_fine_radius(M, V_max, sigma)
     problem = CohesiveBlister(M, sigma, r_fine=r_fine, level=level, toughness=toughness,
                               comm=MPI.COMM_SELF)
-    snaps = []
-    samples = trajectory(problem, volume_path(V_max, 1e-2, per_decade), snaps=snaps)
+    snaps, samples = [], []
+    try:
+        trajectory(problem, volume_path(V_max, 1e-2, per_decade), snaps=snaps,
+                   progress=samples.append)
+    except ConvergenceError as exc:  # reported with the record, not hidden: the path stops here
+        snaps.append({"stopped": str(exc), "V": problem.V})
     return samples, snaps, time.perf_counter() - t0
 
 
@@ -104,7 +109,7 @@ def figure(initiation, random_runs, path):
         ax.semilogx(V, [s["r_b"] for s in rec["samples"]], "-o", ms=2,
                     label=f"M={rec['M']:g}, A={rec['A']:g}")
         bx.semilogx(V, [s["theta_deg"] for s in rec["samples"]], "-o", ms=2)
-        for snap in rec["snaps"]:
+        for snap in (s for s in rec["snaps"] if "r_b_after" in s):
             ax.annotate("", xy=(snap["V"], snap["r_b_after"]), xytext=(snap["V"], snap["r_b_before"]),
                         arrowprops={"arrowstyle": "->", "color": "r"})
     ax.set_xlabel("V / r_i^3")
@@ -153,7 +158,8 @@ def main(argv=None):
         samples, snaps, seconds = run(M, args.sigma_max, args.V_max, 0, toughness, args.per_decade)
         rec = {"kind": kind, "M": M, "samples": [s.as_dict() for s in samples], "snaps": snaps,
                "seconds": seconds, "jumps": jumps(samples),
-               "theta_final": samples[-1].theta_deg, "r_b_final": samples[-1].r_b}
+               "theta_final": samples[-1].theta_deg, "r_b_final": samples[-1].r_b,
+               "V_final": samples[-1].V}
         rec["A" if kind == "initiation" else "seed"] = extra
         mine.append(rec)
     gathered = comm.gather(mine, root=0)
@@ -168,10 +174,12 @@ def main(argv=None):
         "V_max": args.V_max,
         "initiation": [{"M": r["M"], "A": r["A"], "snaps": r["snaps"], "jumps": r["jumps"],
                         "r_b_final": r["r_b_final"], "theta_final": r["theta_final"],
+                        "V_final": r["V_final"],
                         "r_b_energy_model": quasi_static_radius(args.V_max, r["M"]),
                         "seconds": r["seconds"]} for r in initiation],
         "random": {"M": args.random_M, "spread": args.spread, "ell": args.random_ell,
                    "theta_final": thetas, "r_b_final": [r["r_b_final"] for r in random_runs],
+                   "V_final": [r["V_final"] for r in random_runs],
                    "snaps": sum(len(r["snaps"]) for r in random_runs),
                    "bimodality_coefficient": bimodality_coefficient(thetas),
                    "bimodal": (bimodality_coefficient(thetas) or 0.0) > 5.0 / 9.0},
@@ -197,6 +205,9 @@ def main(argv=None):
               f"r_b={r['r_b_final']:.3f} (model {r['r_b_energy_model']:.3f}), "
               f"theta={r['theta_final']:.2f} deg")
     rnd = summary["random"]
+    stopped = [r for r in records if any("stopped" in s for s in r["snaps"])]
+    for r in stopped:
+        print(f"stopped early: {r['kind']} M={r['M']:g}: {[s for s in r['snaps'] if 'stopped' in s]}")
     print(f"random Gamma: theta = {np.round(thetas, 2).tolist()}, bimodality coefficient "
           f"{rnd['bimodality_coefficient']}, bimodal: {rnd['bimodal']}")
     return summary
