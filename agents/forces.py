@@ -124,6 +124,19 @@ def _grown(buf):
 
 
 @nb.njit(cache=True)
+def _neighbour_bin_span(bi, bj, bk, a, shape, start):
+    """(first, end) into the binned order of neighbour bin ``a`` (0..26) of bin (bi, bj, bk);
+    an empty span for a bin outside the grid."""
+    ii = bi + a % 3 - 1
+    jj = bj + (a // 3) % 3 - 1
+    kk = bk + a // 9 - 1
+    if ii < 0 or jj < 0 or kk < 0 or ii >= shape[0] or jj >= shape[1] or kk >= shape[2]:
+        return 0, 0
+    b = ii + shape[0] * (jj + shape[1] * kk)
+    return start[b], start[b + 1]
+
+
+@nb.njit(cache=True)
 def build_lists(cpos, cori, clen, gpos, mobile, R, R_gel, skin, use_lists):
     """Neighbour (Verlet) lists in CSR form, each row sorted ascending.
 
@@ -168,14 +181,7 @@ def build_lists(cpos, cori, clen, gpos, mobile, R, R_gel, skin, use_lists):
         bi, bj, bk = bin_coords(cpos[i, 0], cpos[i, 1], cpos[i, 2], origin, h)
         for a in range(27 if use_lists else 1):
             if use_lists:
-                ii = bi + a % 3 - 1
-                jj = bj + (a // 3) % 3 - 1
-                kk = bk + a // 9 - 1
-                if (ii < 0 or jj < 0 or kk < 0 or ii >= shape[0] or jj >= shape[1]
-                        or kk >= shape[2]):
-                    continue
-                b = ii + shape[0] * (jj + shape[1] * kk)
-                c_lo, c_hi = cstart[b], cstart[b + 1]
+                c_lo, c_hi = _neighbour_bin_span(bi, bj, bk, a, shape, cstart)
             else:
                 c_lo, c_hi = 0, n
             for q in range(c_lo, c_hi):
@@ -200,14 +206,7 @@ def build_lists(cpos, cori, clen, gpos, mobile, R, R_gel, skin, use_lists):
         bi, bj, bk = bin_coords(cpos[i, 0], cpos[i, 1], cpos[i, 2], g_origin, g_h)
         for a in range((27 if use_lists else 1) if m > 0 else 0):
             if use_lists:
-                ii = bi + a % 3 - 1
-                jj = bj + (a // 3) % 3 - 1
-                kk = bk + a // 9 - 1
-                if (ii < 0 or jj < 0 or kk < 0 or ii >= g_shape[0] or jj >= g_shape[1]
-                        or kk >= g_shape[2]):
-                    continue
-                b = ii + g_shape[0] * (jj + g_shape[1] * kk)
-                g_lo, g_hi = gstart_bins[b], gstart_bins[b + 1]
+                g_lo, g_hi = _neighbour_bin_span(bi, bj, bk, a, g_shape, gstart_bins)
             else:
                 g_lo, g_hi = 0, m
             for q in range(g_lo, g_hi):
