@@ -23,6 +23,7 @@ import argparse
 import json
 import math
 import os
+import sys
 import time
 
 import numpy as np
@@ -162,6 +163,9 @@ def main(argv=None):
                "V_final": samples[-1].V}
         rec["A" if kind == "initiation" else "seed"] = extra
         mine.append(rec)
+        print(f"[rank {comm.rank}] {kind} M={M:g} {extra}: r_b={rec['r_b_final']:.4g} "
+              f"theta={rec['theta_final']:.3g} deg at V={rec['V_final']:.4g}, "
+              f"{len(snaps)} snap(s), {seconds:.0f} s", file=sys.stderr, flush=True)
     gathered = comm.gather(mine, root=0)
     if comm.rank != 0:
         return None
