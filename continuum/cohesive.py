@@ -76,6 +76,12 @@ def cohesive_length(Gamma, sigma_max, nu=0.5):
     return 2.0 / (1.0 - nu) * Gamma / sigma_max**2
 
 
+def critical_opening(gamma, sigma_max):
+    """delta_c = 16 Gamma / (9 sigma_max): where the cubic envelope's traction vanishes
+    (Gamma = (9/16) sigma_max delta_c). Works on floats, arrays and UFL expressions."""
+    return 16.0 * gamma / (9.0 * sigma_max)
+
+
 @dataclasses.dataclass(frozen=True)
 class CubicLaw:
     """Cubic mixed-mode traction–separation law (module docstring), units of mu and r_i.
@@ -103,7 +109,7 @@ class CubicLaw:
     @property
     def delta_c(self):
         """Opening at which the traction vanishes, 16 Gamma / (9 sigma_max)."""
-        return 16.0 * self.Gamma / (9.0 * self.sigma_max)
+        return critical_opening(self.Gamma, self.sigma_max)
 
     @property
     def K0(self):
@@ -128,7 +134,7 @@ def envelope(kappa, gamma, law):
     ``gamma`` is the local fracture energy (a UFL expression: Gamma times a field for random
     toughness); delta_c scales with it at fixed sigma_max.
     """
-    delta_c = 16.0 * gamma / (9.0 * law.sigma_max)
+    delta_c = critical_opening(gamma, law.sigma_max)
     s = ufl.min_value(kappa / delta_c, 1.0)
     c = 27.0 / 4.0 * law.sigma_max
     phi = c * delta_c * (s**2 / 2 - 2 * s**3 / 3 + s**4 / 4)
@@ -141,12 +147,12 @@ def interface_energy_density(u, kappa_hist, gamma, law):
     lam2 = effective_opening_squared(u, law.beta)
     # The shift keeps the derivative of sqrt finite at lambda = 0 (the undeformed start); it adds
     # phi(1e-12 delta_c) ~ 1e-24 Gamma per unit area.
-    delta_c = 16.0 * gamma / (9.0 * law.sigma_max)
+    delta_c = critical_opening(gamma, law.sigma_max)
     lam = ufl.sqrt(lam2 + (1e-12 * delta_c) ** 2)
     kappa = ufl.max_value(kappa_hist, lam)
     phi, S = envelope(kappa, gamma, law)
     dissipated = phi - 0.5 * S * kappa**2
-    K0 = 27.0 * law.sigma_max**2 / (4.0 * 16.0 / 9.0 * gamma)
+    K0 = 27.0 * law.sigma_max / (4.0 * delta_c)
     # At least CONTACT_STIFFNESS mu / r_i: a weak, tough interface (M = 0.01, sigma_max = mu has
     # K0 = 0.08) would otherwise let the gel sink deep into the glass.
     contact = 0.5 * ufl.max_value(K0, CONTACT_STIFFNESS) * ufl.min_value(u[1], 0.0) ** 2
@@ -163,7 +169,7 @@ def opened_indicator(kappa, gamma, law, opened):
     history lags the front and loses energy to first order in the step (work - stored energy
     1.2 %, 6 %, 8 % of the work for steps of 2 %, 10 %, 30 % in V).
     """
-    s = ufl.min_value(kappa / (16.0 * gamma / (9.0 * law.sigma_max)), 1.0)
+    s = ufl.min_value(kappa / critical_opening(gamma, law.sigma_max), 1.0)
     start = OPENED_RAMP_START[opened]
     if start is None:
         return 1.0 - (1.0 - s) ** 2
@@ -324,7 +330,7 @@ class CohesiveBlister(Blister):
         r_b to the outermost point past the peak traction (kappa >= delta_c / 3). Both are 1 and 0 before anything breaks or softens.
         """
         gamma = self.gamma.x.array[self._base_dofs]
-        delta_c = 16.0 * gamma / (9.0 * self.law.sigma_max)
+        delta_c = critical_opening(gamma, self.law.sigma_max)
         local = np.column_stack([self._base_r, self.kappa.x.array[self._base_dofs] / delta_c])
         rows = self.comm.allgather(local)
         data = np.concatenate(rows)
@@ -350,7 +356,7 @@ class CohesiveBlister(Blister):
             self._on_defect = self.Q.tabulate_dof_coordinates()[self._face_dofs, 0] < 1.0
         dofs = self._face_dofs
         R = self.Q.tabulate_dof_coordinates()[dofs, 0]
-        delta_c = 16.0 * self.gamma.x.array[dofs] / (9.0 * self.law.sigma_max)
+        delta_c = critical_opening(self.gamma.x.array[dofs], self.law.sigma_max)
         k = np.where(self._on_defect, 0.0, self.kappa.x.array[dofs] / delta_c)
         local = np.column_stack([R, R + self.w.x.array[self._ur_dofs[dofs]],
                                  self.w.x.array[self._uz_dofs[dofs]], k])
