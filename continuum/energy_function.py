@@ -101,9 +101,12 @@ class EnergyFunction:
     """
 
     def __init__(self, x, f, p, F, h, err_f=None, *, source="arrays", comments=(), asymptote=None):
-        x = np.asarray(x, dtype=float)
+        # Contiguous copies: numpy's log on a strided column (a CSV's data.T row) took the SIMD or
+        # the scalar loop depending on where its buffer landed, so two processes reading the same
+        # table got interpolants 1 ulp apart (seen as serial vs mpirun regime maps differing).
+        x = np.ascontiguousarray(x, dtype=float)
         cols = {"f": f, "p": p, "F": F, "h": h}
-        cols = {k: np.asarray(v, dtype=float) for k, v in cols.items()}
+        cols = {k: np.ascontiguousarray(v, dtype=float) for k, v in cols.items()}
         err = np.zeros_like(x) if err_f is None else np.asarray(err_f, dtype=float)
         _validate(x, cols, err)
         self.source = str(source)

@@ -160,12 +160,17 @@ def _rate(s, r, H, M, breaks, coef, c_small, a_tail, b_tail):
 
 
 @numba.njit(cache=True)
-def _integrate_grid(M, H, s_star, s_f, breaks, coef, c_small, a_tail, b_tail, rtol, atol,
+def _integrate_grid(M, H, V_start, s_f, breaks, coef, c_small, a_tail, b_tail, rtol, atol,
                     r_out, steps_out):
-    """Integrate eq. (14) from (s*, 1) to s_f for each (M[k], H[k]) (Kaps-Rentrop 4(3))."""
+    """Integrate eq. (14) from (log V_start[k], 1) to s_f for each (M[k], H[k]) (Kaps-Rentrop 4(3)).
+
+    The logarithm is taken here, per point, with the scalar libm: numpy's vectorised log differs
+    in the last bit between SIMD lanes and the remainder loop, so a start computed on a chunk
+    of another size (another MPI split) moved r_b by 1 ulp.
+    """
     for k in range(M.size):
         r = 1.0
-        s = s_star[k]
+        s = math.log(V_start[k])
         n = 0
         Hk, Mk = H[k], M[k]
         if s < s_f:
@@ -349,11 +354,11 @@ def final_states(M, H, V_f, ef=None, *, V0=None, rtol=MAP_RTOL, atol=MAP_ATOL, V
     if V_star is None:
         V_star = _onsets(M, ef)
     V_star = np.ascontiguousarray(V_star, dtype=float).ravel()
-    s_star = np.log(np.maximum(V_star, V0))
+    V_start = np.maximum(V_star, V0)
     breaks, coef, c_small, a_tail, b_tail = ef.kernel_data()
     r = np.empty_like(M)
     steps = np.zeros(M.shape, dtype=np.int64)
-    _integrate_grid(M, H, s_star, math.log(V_f), breaks, coef, c_small, a_tail, b_tail,
+    _integrate_grid(M, H, V_start, math.log(V_f), breaks, coef, c_small, a_tail, b_tail,
                     rtol, atol, r, steps)
     return r, np.where(V_star <= V_f, V_star, np.nan), steps
 
