@@ -28,6 +28,12 @@ def configure(parser):
     parser.add_argument("--cells", default=",".join(map(str, tb.CELLS)),
                         help="cells a quarter of the extrapolated meshes (default "
                              f"{','.join(map(str, tb.CELLS))})")
+    parser.add_argument("--near-cells", default=None,
+                        help="meshes of the crack-tip transition x <= --near-x-max (default "
+                             f"{','.join(map(str, tb.NEAR_CELLS))} with the default --cells, none "
+                             "with others; 'none' to use --cells there too)")
+    parser.add_argument("--near-x-max", type=float, default=tb.NEAR_X_MAX,
+                        help=f"end of the transition range (default {tb.NEAR_X_MAX:g})")
     parser.add_argument("--quarters", type=int, default=tb.QUARTERS,
                         help=f"R_out = cosh(quarters pi/2) (default {tb.QUARTERS}: 267.7 r_b)")
     parser.add_argument("--asymptote-to", type=float, default=1e5,
@@ -39,13 +45,15 @@ def configure(parser):
                         help="richardson only: gel truncation radius / r_b")
 
 
-def _cells(text):
+def _cells(text, name="--cells"):
+    if name == "--near-cells" and text.strip().lower() == "none":
+        return ()
     try:
         cells = tuple(int(c) for c in text.split(","))
     except ValueError:
-        raise ValueError(f"--cells must be comma-separated integers, got {text!r}") from None
+        raise ValueError(f"{name} must be comma-separated integers, got {text!r}") from None
     if len(cells) < 4 or min(cells) < 2 or len(set(cells)) != len(cells):
-        raise ValueError(f"--cells needs at least four distinct integers >= 2, got {text!r}")
+        raise ValueError(f"{name} needs at least four distinct integers >= 2, got {text!r}")
     return tuple(sorted(cells))
 
 
@@ -73,10 +81,13 @@ def run(args):
         summary["max_rel_err_f_fem"] = max(r["err_f"] / r["f"] for r in table if r["source"] == "fem")
     else:
         cells = _cells(args.cells)
+        near_cells = None if args.near_cells is None else _cells(args.near_cells, "--near-cells")
+        near_x_max = validate.positive("near-x-max", args.near_x_max)
         quarters = validate.integer("quarters", args.quarters, minimum=2)
         validate.finite("asymptote-to", args.asymptote_to)
         table, summary = tb.build_extrapolated_table(xs, cells=cells, quarters=quarters, nu=nu,
-                                                     element=args.element)
+                                                     element=args.element, near_cells=near_cells,
+                                                     near_x_max=near_x_max)
         if MPI.COMM_WORLD.rank != 0:
             return None
         asym = summary.get("asymptotics")

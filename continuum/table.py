@@ -4,8 +4,8 @@ Two methods; on each mesh the volume is walked once along a logarithmic path thr
 (the solution at one x is the initial guess for the next).
 
 **Extrapolated** (:func:`build_extrapolated_table`, the shipped default): P2+bubble / P1disc on five
-square-cell meshes of one similar family (8 ... 20 cells a quarter), extrapolated at every x to zero
-cell size by least squares in 1/n, with err_disc from the spread of several extrapolation models; the
+square-cell meshes of one similar family (8 ... 20 cells a quarter; 12 ... 28 for the crack-tip
+transition x <= 2), extrapolated at every x to zero cell size by least squares in 1/n, with err_disc from the spread of several extrapolation models; the
 truncation at R_out corrected from a cheap mesh solved at larger R_out (err_trunc); the finest mesh's
 gel-volume defect as err_incomp; the large-x asymptote f = p_inf x - 2 c x^(1/2) + d fitted over
 several ranges and meshes (:func:`large_x_asymptotics`), written into the header and as
@@ -230,6 +230,13 @@ def write_csv(path, table, header_lines, columns=None):
 #: at the crack-tip instability beyond 9 cells. Five meshes are what 2 cores finish in 2.2 minutes.
 ELEMENT = "p2+p1disc"
 CELLS = (8, 10, 12, 16, 20)
+#: Meshes of the crack-tip transition x <= NEAR_X_MAX, where 8 and 10 cells are not yet in the
+#: asymptotic range: the spread of the models on CELLS reached 2.2e-4 ... 3.2e-4 of f at x = 0.2 ... 0.5,
+#: on NEAR_CELLS it is <= 1.8e-4 (at most 2.9e-5 from the extrapolation of 12 ... 32 cells). Their
+#: paths stop at NEAR_X_MAX, where the two sets agree to 3e-5 of f; the 24- and 28-cell paths to x = 2
+#: cost ~45 s of one core, a quarter of what they would cost to x = 1000.
+NEAR_CELLS = (12, 16, 20, 24, 28)
+NEAR_X_MAX = 2.0
 #: Cells a quarter of the (cheap) mesh that estimates the truncation correction.
 TRUNCATION_CELLS = 4
 #: R_out = cosh(QUARTERS pi / 2) with QUARTERS * n cells along xi: square cells for every n, so the
@@ -327,22 +334,26 @@ def incompressibility_measure(problem):
 
 
 def path_tasks(cells=CELLS, quarters=QUARTERS, truncation=TRUNCATION_QUARTERS,
-               truncation_cells=TRUNCATION_CELLS):
+               truncation_cells=TRUNCATION_CELLS, near_cells=()):
     """The volume paths of an extrapolated table: (cells a quarter, quarters along xi)."""
-    tasks = [(n, quarters) for n in cells]
+    tasks = [(n, quarters) for n in sorted(set(cells) | set(near_cells))]
     tasks += [(truncation_cells, m) for m in range(quarters, max(truncation) + 1)
               if (truncation_cells, m) not in tasks]
     return tasks
 
 
-def _schedule(tasks, size):
-    """Longest-first assignment of the paths to ``size`` ranks.
+#: Cost of a path that stops at NEAR_X_MAX relative to a whole one (20 cells: 8.7 s of 40 s).
+NEAR_PATH_COST = 0.22
+
+
+def _schedule(tasks, size, short=()):
+    """Longest-first assignment of the paths to ``size`` ranks (``short``: paths to NEAR_X_MAX).
 
     Cost of a path ~ n^2.2 m: measured path times on P2+/P1disc (8 ... 20 cells a quarter, m = 4)
     grow like n^2.1 (dofs like n^2 m, plus more Newton iterations on finer meshes).
     """
     loads, owner = [0.0] * size, {}
-    cost = {t: t[0] ** 2.2 * t[1] for t in tasks}
+    cost = {t: t[0] ** 2.2 * t[1] * (NEAR_PATH_COST if t in short else 1.0) for t in tasks}
     for task in sorted(tasks, key=lambda t: -cost[t]):
         k = int(np.argmin(loads))
         owner[task] = k
@@ -352,11 +363,14 @@ def _schedule(tasks, size):
 
 def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUNCATION_QUARTERS,
                              nu=0.5, comm=MPI.COMM_WORLD, show_progress=True, element=None,
-                             truncation_cells=TRUNCATION_CELLS):
+                             truncation_cells=TRUNCATION_CELLS, near_cells=None,
+                             near_x_max=NEAR_X_MAX):
     """Rows (on rank 0; None elsewhere) and a summary of the extrapolated table.
 
     Every mesh of ``cells`` is walked once through all x (one path, serial, on one rank; the paths are
-    spread over the ranks longest first). At each x: f, p, F, h, dp are extrapolated to zero cell size
+    spread over the ranks longest first); the meshes of ``near_cells`` that are not in ``cells`` only
+    up to ``near_x_max``, and x <= near_x_max is extrapolated from ``near_cells`` (empty: from
+    ``cells`` everywhere; None: :data:`NEAR_CELLS` with the default ``cells``, else empty). At each x: f, p, F, h, dp are extrapolated to zero cell size
     (:func:`extrapolate`; err_disc is the spread of the models); the truncation at R_out is corrected
     by the ``truncation_cells`` mesh's difference between ``quarters`` and ``max(truncation)`` quarters
     (solved at every quarter in between; err_trunc is the geometric remainder beyond the largest, see
@@ -372,20 +386,28 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
     cells = tuple(sorted(int(n) for n in cells))
     if len(cells) < 4:
         raise ValueError(f"the extrapolation needs at least four meshes, got cells {cells}")
-    tasks = path_tasks(cells, quarters, truncation, truncation_cells)
-    owner = _schedule(tasks, comm.size)
+    if near_cells is None:
+        near_cells = NEAR_CELLS if cells == tuple(sorted(CELLS)) else ()
+    near_cells = tuple(sorted(int(n) for n in near_cells))
+    if near_cells and len(near_cells) < 4:
+        raise ValueError(f"the extrapolation needs at least four meshes, got near cells {near_cells}")
+    near_x_max = validate.finite("near-x-max", near_x_max) if near_cells else -math.inf
+    tasks = path_tasks(cells, quarters, truncation, truncation_cells, near_cells)
+    short = {(n, quarters) for n in near_cells if n not in cells}
+    owner = _schedule(tasks, comm.size, short)
     mine = [t for t in tasks if owner[t] == comm.rank]
     progress = None
     if show_progress and comm.rank == 0:
         from tqdm import tqdm
 
-        progress = tqdm(total=len(xs) * len(mine), desc="f-table", unit="pt", file=sys.stderr)
+        total = sum(np.count_nonzero(xs <= near_x_max) if t in short else len(xs) for t in mine)
+        progress = tqdm(total=total, desc="f-table", unit="pt", file=sys.stderr)
     t0 = time.perf_counter()
     results = {}
     for n, m in mine:
         t1 = time.perf_counter()
         measure = incompressibility_measure if m == quarters else None
-        rows, failure = fem_path(xs, 0, nu=nu, R_out=square_R_out(m), cells_per_quarter=n,
+        rows, failure = fem_path(xs[xs <= near_x_max] if (n, m) in short else xs, 0, nu=nu, R_out=square_R_out(m), cells_per_quarter=n,
                                  xi_cells=m * n, progress=progress, measure=measure,
                                  factorization=FACTORIZATION, **ELEMENTS[element])
         results[(n, m)] = (rows, failure, time.perf_counter() - t1)
@@ -401,8 +423,9 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
     radii = list(range(quarters, max(truncation) + 1))
     table = []
     for x in xs:
-        have = [n for n in cells if x in by_x[(n, quarters)]]
-        if len(have) < 4 or len(have) < len(cells) - 1 or have[-1] != cells[-1]:
+        family = near_cells if x <= near_x_max else cells
+        have = [n for n in family if x in by_x[(n, quarters)]]
+        if len(have) < 4 or len(have) < len(family) - 1 or have[-1] != family[-1]:
             break  # more than one mesh or the finest missing: no extrapolated FEM value from here on
         row = {"x": float(x), "source": "fem"}
         finest = by_x[(have[-1], quarters)][x]
@@ -428,6 +451,7 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
         table.append(row)
     failures = [dict(f, quarters=key[1]) for key, (_, f, _) in paths.items() if f]
     summary = {"method": "extrapolated", "element": element, "cells": list(cells),
+               "near_cells": list(near_cells), "near_x_max": near_x_max if near_cells else None,
                "truncation_cells": truncation_cells, "quarters": quarters,
                "R_out": square_R_out(quarters), "truncation_quarters": list(truncation), "nu": nu,
                "fem_points": len(table), "points": len(xs),
@@ -539,7 +563,9 @@ def extrapolated_header(summary, nu, command):
         "p = f'(x) (pressure / mu), F = x f' - f, h = apex height / r_b, dp = f''(x)",
         f"source=fem: {summary['element']} on square-cell meshes with {cells} cells a quarter, "
         f"R_out = cosh({summary['quarters']} pi/2) = {summary['R_out']:.2f} r_b, extrapolated to zero "
-        "cell size and corrected for the truncation",
+        "cell size and corrected for the truncation"
+        + (f"; x <= {summary['near_x_max']:g} from {','.join(map(str, summary['near_cells']))} cells"
+           if summary.get("near_cells") else ""),
         "err_disc = spread of the extrapolation models; err_trunc = remainder of the truncation "
         "correction; err_incomp = p |int (J - 1) dV| of the finest mesh; err_f = their root sum of "
         "squares; f_mesh = f on the finest mesh",

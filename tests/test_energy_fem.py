@@ -99,10 +99,8 @@ def test_shipped_table_is_all_fem_to_1000_with_small_error_bars():
     for r in fem:
         parts = [float(r[k]) for k in ("err_disc", "err_trunc", "err_incomp")]
         assert all(np.isfinite(parts)) and float(r["err_f"]) >= max(parts)
-        assert float(r["err_f"]) / float(r["f"]) < 1e-3
-    # the error bar is 2e-4 or less outside the crack-tip transition 0.15 < x < 0.7
-    outside = [r for r in fem if not 0.15 < float(r["x"]) < 0.7]
-    assert max(float(r["err_f"]) / float(r["f"]) for r in outside) < 2e-4
+    # the error bar is 2e-4 or less everywhere, the crack-tip transition 0.15 < x < 0.7 included
+    assert max(float(r["err_f"]) / float(r["f"]) for r in fem) < 2e-4
 
 
 def test_shipped_table_work_equals_energy():
@@ -163,6 +161,10 @@ def test_f_table_cli_bad_input_writes_nothing(run_cli, tmp_path):
     assert code == 2 and not out.exists()
     code, stdout, stderr = run_cli("f-table", "--out", str(out), "--cells", "4,5")
     assert code == 2 and "--cells" in stderr and not out.exists()
+    code, stdout, stderr = run_cli("f-table", "--out", str(out), "--near-cells", "12,16,x")
+    assert code == 2 and "--near-cells" in stderr and not out.exists()
+    code, stdout, stderr = run_cli("f-table", "--out", str(out), "--near-x-max", "-1")
+    assert code == 2 and "near-x-max" in stderr and not out.exists()
 
 
 def test_f_table_cli_writes_a_small_table(run_cli, tmp_path):
