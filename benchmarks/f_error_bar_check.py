@@ -5,6 +5,8 @@ The shipped f (P2+/P1disc, 8..20 cells, extrapolated) is compared at every FEM p
 * the exact small-x limit f = 3/4 x^2 at x = 1e-4 (up to its O(x) term, which is taken from the table's
   first two points and is 6.5e-6 of f there);
 * the same family on one more mesh (8..24 cells, extrapolated): not independent, but finer;
+* in the crack-tip transition x <= 2 (where the table uses 12..28 cells), the same family on 12..32
+  cells, extrapolated;
 * Taylor-Hood on 4..9 cells, extrapolated: another element, another pressure space;
 * P2/P1disc on 16, 24, 32 cells, Richardson with the order measured from the three (clipped to
   [1.3, 2.2]); its error bar is the change when the order moves by 0.2.
@@ -20,7 +22,7 @@ from scipy.optimize import brentq
 
 from benchmarks.f_runtime_vs_error import one_path
 from continuum.energy_function import load_default
-from continuum.table import extrapolate
+from continuum.table import CELLS, NEAR_CELLS, NEAR_X_MAX, extrapolate
 
 
 def dg1_richardson(paths, i):
@@ -52,12 +54,17 @@ def main():
     err = np.array([float(r["err_f"]) for r in fem])
     corr = f - np.array([float(r["f"]) for r in fem])  # placeholder, replaced below
     p2b = {n: one_path("P2+/P1disc", n) for n in (8, 10, 12, 16, 20, 24)}
+    near = dict(p2b)
+    near.update({n: one_path("P2+/P1disc", n, x_max=NEAR_X_MAX) for n in (28, 32)})
     th = {n: one_path("TH", n) for n in (4, 5, 6, 7, 8, 9)}
     dg = {n: one_path("P2/P1disc", n) for n in (16, 24, 32)}
     # the table's truncation correction (same R_out for every reference path): f - extrapolated f
-    ship = [extrapolate([8, 10, 12, 16, 20], [p2b[n]["f"][i] for n in (8, 10, 12, 16, 20)])[0]
-            for i in range(x.size)]
-    corr = f - np.array(ship)
+
+    def shipped(i):
+        cells = NEAR_CELLS if x[i] <= NEAR_X_MAX else CELLS
+        return extrapolate(list(cells), [near[n]["f"][i] for n in cells])[0]
+
+    corr = f - np.array([shipped(i) for i in range(x.size)])
     slope = (f[1] / x[1] ** 2 - f[0] / x[0] ** 2) / (x[1] - x[0])
     exact0 = (0.75 + slope * x[0]) * x[0] ** 2
     print(f"x = 1e-4: table f/x^2 = {f[0] / x[0]**2:.7f}, 3/4 + ({slope:+.4f}) x = "
@@ -65,6 +72,7 @@ def main():
           f"{err[0] / f[0]:.1e}: {'ok' if abs(f[0] - exact0) <= err[0] else 'MISS'}")
     refs = {}
     for name, paths, cells in (("P2+/P1disc 8..24", p2b, (8, 10, 12, 16, 20, 24)),
+                               ("P2+/P1disc 12..32, x <= 2", near, (12, 16, 20, 24, 28, 32)),
                                ("TH 4..9", th, (4, 5, 6, 7, 8, 9))):
         vals = [extrapolate(list(cells), [paths[n]["f"][i] for n in cells])
                 if all(i < len(paths[n]["f"]) for n in cells) else (np.nan, np.nan)
@@ -85,8 +93,8 @@ def main():
               f"{ref_err[k] / f[k]:.1e} |")
         if miss.any():
             print("|  misses at x = " + ", ".join(f"{xi:.3g}" for xi in x[miss]) + " | | | | | | |")
-    print("\n| x | table f/x^2 | err_f/f | P2+ 8..24 | TH 4..9 | P2/P1disc Richardson |")
-    print("|---|---:|---:|---:|---:|---:|")
+    print("\n| x | table f/x^2 | err_f/f | P2+ 8..24 | P2+ 12..32 | TH 4..9 | P2/P1disc Richardson |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
     for i in range(0, x.size, 5):
         print(f"| {x[i]:.3g} | {f[i] / x[i]**2:.7f} | {err[i] / f[i]:.1e} | " + " | ".join(
             f"{(f[i] - ref[i]) / f[i]:+.1e} ± {ref_err[i] / f[i]:.0e}" for ref, ref_err in refs.values()) + " |")

@@ -49,14 +49,19 @@ REFERENCE = SETTINGS[-1][0]
 CACHE = os.path.join("out", "f_runtime_vs_error")
 
 
-def one_path(family, n):
-    """Run (or reuse) one path in a fresh process; return {"seconds", "x", "f", "reached"}."""
+def one_path(family, n, x_max=None):
+    """Run (or reuse) one path in a fresh process; return {"seconds", "x", "f", "reached"}.
+
+    With ``x_max`` the path stops at the last of the 71 table points <= x_max.
+    """
     os.makedirs(CACHE, exist_ok=True)
-    path = os.path.join(CACHE, f"{FAMILIES[family]}-{n}.json")
+    suffix = "" if x_max is None else f"-to{x_max:g}"
+    path = os.path.join(CACHE, f"{FAMILIES[family]}-{n}{suffix}.json")
+    xs = "np.logspace(-4, 3, 71)" + ("" if x_max is None else f"[np.logspace(-4, 3, 71) <= {x_max!r}]")
     if not os.path.exists(path) or "--fresh" in sys.argv:
         code = ("import json, sys, time; from continuum.table import fem_path, ELEMENTS; "
                 "from meshes.blister import square_R_out; import numpy as np; "
-                f"t = time.perf_counter(); rows, fail = fem_path(np.logspace(-4, 3, 71), 0, "
+                f"t = time.perf_counter(); rows, fail = fem_path({xs}, 0, "
                 f"R_out=square_R_out(4), cells_per_quarter={n}, xi_cells={4 * n}, "
                 f"**ELEMENTS[{FAMILIES[family]!r}]); "
                 "json.dump({'seconds': time.perf_counter() - t, 'x': [r['x'] for r in rows], "
