@@ -1,13 +1,28 @@
 """Growth (exponential in volume) and division of cells.
 
-A spherocylinder of cylinder length l and radius R has volume ``V = pi R^2 l + 4 pi R^3 / 3``;
-``dV/dt = g V`` is ``dl/dt = g (l + 4R/3)``, integrated exactly over a step. A cell divides when its
-volume is twice its birth volume, i.e. at ``l = 2 l_birth + 4R/3``, into two daughters placed end to
-end along the mother's axis (caps touching), with lengths ``(l - 4R/3)/2 +- eps`` (eps ~ N(0, s.d.
-``length_noise``)), which conserves volume exactly, and with orientations perturbed by a small-angle
-von Mises-Fisher draw of concentration kappa (tangent components ~ N(0, 1/kappa)). Daughters get new
-growth rates ``g (1 + growth_noise N(0, 1))`` (clipped at g/4). All random numbers come from the
-run's ``numpy.random.Generator``.
+A cell of cylinder length l, radius R and reserve r (below) has volume
+``V = pi R^2 (l + r) + 4 pi R^3 / 3``; ``dV/dt = g V`` is ``d(l + r)/dt = g (l + r + 4R/3)``, and the
+reserve turns into length as ``dr/dt = -r / septum_time``; both are integrated exactly over a step.
+A cell divides when its volume is twice its birth volume, i.e. at ``l + r = 2 l_birth + 4R/3``.
+
+Division. The two daughters get the volumes of cylinder-equivalent lengths
+``(l + r - 4R/3)/2 +- eps`` (eps ~ N(0, s.d. ``length_noise``)), which conserves volume exactly, and
+are placed end to end on the mother's axis *inside the mother's envelope*: the outer pole of each
+daughter is where the mother's pole was, and their new poles touch at the division plane, so the
+daughters' cylinders are ``(l - 2R)/2 +- eps`` long. Why: two spherocylinders with the mother's total
+volume are longer than the mother by ``2R/3`` (two hemispherical caps hold ``2 pi R^3 / 3`` less
+than the cylinder of length 2R they replace); placing them with their caps touching (the earlier
+rule) pushed each outer pole R/3 = 0.27 um into the neighbours at once, an instant overlap of the
+size of the soft layer R - R_c = 0.3 um. The newborns then relaxed ~100 times faster than the median
+cell and set the time step of the whole colony (docs/benchmarks.md). A real daughter cell is formed
+from the mother's envelope by constriction, and its new pole grows out over minutes; here the
+volume the caps lack, ``R/3`` of cylinder length per daughter (plus half of any reserve the mother
+still had), is kept as the daughter's reserve and becomes length with the relaxation time
+``septum_time``, so the overlap with the neighbours builds up at the pace of growth instead of in one
+step. Orientations are perturbed by a small-angle von Mises-Fisher draw of concentration kappa
+(tangent components ~ N(0, 1/kappa)). Daughters get new growth rates
+``g (1 + growth_noise N(0, 1))`` (clipped at g/4). All random numbers come from the run's
+``numpy.random.Generator``.
 """
 
 import numpy as np
@@ -15,15 +30,23 @@ import numpy as np
 from agents.state import Cells
 
 
-def grown_lengths(cells, R, dt):
-    """The cylinder lengths after growing for ``dt``: l -> (l + 4R/3) exp(g dt) - 4R/3."""
+def _reserve_left(cells, dt, septum_time):
+    return cells.reserve * np.exp(-dt / septum_time)
+
+
+def grown_lengths(cells, R, dt, septum_time):
+    """The cylinder lengths after growing for ``dt``:
+    l -> (l + r + 4R/3) exp(g dt) - r exp(-dt / septum_time) - 4R/3."""
     cap = 4.0 * R / 3.0
-    return (cells.length + cap) * np.exp(cells.rate * dt) - cap
+    return ((cells.length + cells.reserve + cap) * np.exp(cells.rate * dt)
+            - _reserve_left(cells, dt, septum_time) - cap)
 
 
-def grow(cells, R, dt):
+def grow(cells, R, dt, septum_time):
     """Grow every cell for ``dt`` in place, exactly (:func:`grown_lengths`)."""
-    cells.length[:] = grown_lengths(cells, R, dt)
+    length = grown_lengths(cells, R, dt, septum_time)
+    cells.reserve[:] = _reserve_left(cells, dt, septum_time)
+    cells.length[:] = length
 
 
 def draw_rate(rng, params, size):
@@ -34,7 +57,7 @@ def draw_rate(rng, params, size):
 
 def ready_to_divide(cells, R):
     """Indices of the cells whose volume has doubled since birth."""
-    return np.flatnonzero(cells.length >= 2.0 * cells.birth_length + 4.0 * R / 3.0)
+    return np.flatnonzero(cells.length + cells.reserve >= 2.0 * cells.birth_length + 4.0 * R / 3.0)
 
 
 def _perturb(rng, n, kappa):
@@ -62,11 +85,17 @@ def divide(cells, which, rng, params):
     birth = cells.birth_length.copy()
     rate = cells.rate.copy()
     gen = cells.generation.copy()
-    new = {"pos": [], "ori": [], "length": [], "birth": [], "rate": [], "gen": []}
+    reserve = cells.reserve.copy()
+    new = {"pos": [], "ori": [], "length": [], "birth": [], "rate": [], "gen": [], "reserve": []}
     for i in which:
-        half = 0.5 * (cells.length[i] - 4.0 * R / 3.0)
         eps = params.length_noise * rng.standard_normal()
-        l1, l2 = half + eps, half - eps
+        # volumes (as cylinder-equivalent lengths): the mother's, split exactly
+        half = 0.5 * (cells.length[i] + cells.reserve[i] - 4.0 * R / 3.0)
+        v1, v2 = half + eps, half - eps
+        # shapes inside the mother's envelope (module docstring); never longer than the volume allows
+        inside = 0.5 * (cells.length[i] - 2.0 * R)
+        l1 = min(v1, max(inside + eps, 0.0))
+        l2 = min(v2, max(inside - eps, 0.0))
         n = cells.ori[i]
         c = cells.pos[i]
         c1 = c - (0.5 * l2 + R) * n
@@ -74,12 +103,14 @@ def divide(cells, which, rng, params):
         n1 = _perturb(rng, n, params.orientation_kappa)
         n2 = _perturb(rng, n, params.orientation_kappa)
         r1, r2 = draw_rate(rng, params, 2)
-        pos[i], ori[i], length[i], birth[i], rate[i] = c1, n1, l1, l1, r1
+        pos[i], ori[i], length[i], birth[i], rate[i] = c1, n1, l1, v1, r1
+        reserve[i] = v1 - l1
         gen[i] += 1
         new["pos"].append(c2)
         new["ori"].append(n2)
         new["length"].append(l2)
-        new["birth"].append(l2)
+        new["reserve"].append(v2 - l2)
+        new["birth"].append(v2)
         new["rate"].append(r2)
         new["gen"].append(cells.generation[i] + 1)
     return Cells(pos=np.vstack([pos, np.array(new["pos"])]),
@@ -87,4 +118,5 @@ def divide(cells, which, rng, params):
                  length=np.concatenate([length, new["length"]]),
                  birth_length=np.concatenate([birth, new["birth"]]),
                  rate=np.concatenate([rate, new["rate"]]),
-                 generation=np.concatenate([gen, np.array(new["gen"], dtype=np.int64)]))
+                 generation=np.concatenate([gen, np.array(new["gen"], dtype=np.int64)]),
+                 reserve=np.concatenate([reserve, new["reserve"]]))

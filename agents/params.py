@@ -38,6 +38,12 @@ class AgentParams:
         S.d. of the daughter length split (um). ABM: 0.01.
     orientation_kappa : float
         Concentration of the daughter orientation noise (von Mises-Fisher). ABM: 100.
+    septum_time : float
+        Relaxation time (h) in which a daughter's new pole takes up its share of the mother's volume
+        (choice: 0.1 h = 6 min). Daughters are born inside the mother's envelope (same end points);
+        the volume that two hemispherical caps lack there against the cylinder they replace,
+        2 pi R^3 / 3, is kept as a per-cell reserve that turns into length at this rate, so volume
+        is conserved exactly (:mod:`agents.growth`).
     sigma0 : float
         Cell-glass adhesion energy per area (pN/um = 1e-6 N/m). ABM: 100.
     eta : float
@@ -97,6 +103,7 @@ class AgentParams:
     growth_noise: float = 0.1
     length_noise: float = 0.01
     orientation_kappa: float = 100.0
+    septum_time: float = 0.1
     sigma0: float = 100.0
     eta: float = 720.0
     normal_drag_ratio: float = 1.0
@@ -124,7 +131,7 @@ class AgentParams:
         """Raise ValueError with a one-line message if any parameter is out of range; return self."""
         for name in ("R", "E0", "Ec", "birth_length", "growth_rate", "eta_ambient", "R_gel", "gel_spacing",
                      "gel_E", "gel_drag", "tolerance", "dt_initial", "dt_max", "dt_min",
-                     "gel_bond_opening", "gel_bottom_height", "orientation_kappa"):
+                     "gel_bond_opening", "gel_bottom_height", "orientation_kappa", "septum_time"):
             validate.positive(name, getattr(self, name))
         for name in ("growth_noise", "length_noise", "sigma0", "eta", "normal_drag_ratio",
                      "gamma_cell_gel", "Gamma", "r_i"):

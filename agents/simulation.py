@@ -135,7 +135,7 @@ class Simulation:
         if p.integrator == "rkc":
             pos, ori, gnew, dt, dt_next, rejected = self.stepper.step(
                 self.cells, gpos, mobile, bonded, self.clock.dt, self._structure_changed,
-                lengths_after=lambda h: grown_lengths(self.cells, p.R, h))
+                lengths_after=lambda h: grown_lengths(self.cells, p.R, h, p.septum_time))
             self.clock.rejected += rejected
             self._structure_changed = False
         else:
@@ -151,7 +151,7 @@ class Simulation:
         self.cells.pos, self.cells.ori = pos, ori
         if self.gel is not None:
             self.gel.pos = gnew
-        grow(self.cells, p.R, dt)
+        grow(self.cells, p.R, dt, p.septum_time)
         which = ready_to_divide(self.cells, p.R)
         if len(which):
             self.cells = divide(self.cells, which, self.rng, p)
@@ -257,7 +257,7 @@ class Simulation:
         c = self.cells
         arrays = {"cell_pos": c.pos, "cell_ori": c.ori, "cell_length": c.length,
                   "cell_birth_length": c.birth_length, "cell_rate": c.rate,
-                  "cell_generation": c.generation}
+                  "cell_generation": c.generation, "cell_reserve": c.reserve}
         if self.gel is not None:
             arrays.update({"gel_pos": self.gel.pos, "gel_active": self.gel.active,
                            "gel_bonded": self.gel.bonded})
@@ -301,7 +301,8 @@ class Simulation:
         sim.rng.bit_generator.state = meta["rng"]
         sim.cells = Cells(arrays["cell_pos"], arrays["cell_ori"], arrays["cell_length"],
                           arrays["cell_birth_length"], arrays["cell_rate"],
-                          arrays["cell_generation"])
+                          arrays["cell_generation"],
+                          arrays["cell_reserve"] if "cell_reserve" in arrays else None)
         clock = meta["clock"]
         sim.clock = Clock(t=clock["t"], dt=clock["dt"], steps=clock["steps"],
                           rejected=clock["rejected"], next_output=clock["next_output"],

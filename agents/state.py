@@ -12,8 +12,11 @@ class Cells:
     Attributes
     ----------
     pos : (N, 3) centres (um); ``ori`` (N, 3) unit orientations; ``length`` (N,) cylindrical length
-    (um); ``birth_length`` (N,) length at birth (a cell divides when its volume doubles);
-    ``rate`` (N,) volume growth rate (1/h); ``generation`` (N,) divisions since the founder.
+    (um); ``birth_length`` (N,) cylinder-equivalent length ``length + reserve`` at birth (a cell
+    divides when its volume doubles); ``rate`` (N,) volume growth rate (1/h); ``generation`` (N,)
+    divisions since the founder; ``reserve`` (N,) volume not yet taken up into the cell's shape,
+    as a cylinder length (um): a newborn's share of the mother's volume that its new pole lacks
+    (:mod:`agents.growth`); zeros if not given.
     """
 
     pos: np.ndarray
@@ -22,6 +25,11 @@ class Cells:
     birth_length: np.ndarray
     rate: np.ndarray
     generation: np.ndarray
+    reserve: np.ndarray = None
+
+    def __post_init__(self):
+        if self.reserve is None:
+            self.reserve = np.zeros(self.length.shape[0])
 
     @property
     def n(self):
@@ -38,8 +46,8 @@ class Cells:
                    generation=np.zeros(1, dtype=np.int64))
 
     def volumes(self, R):
-        """Volume of each spherocylinder (um^3)."""
-        return np.pi * R * R * self.length + 4.0 / 3.0 * np.pi * R ** 3
+        """Volume of each cell (um^3): its spherocylinder plus its reserve."""
+        return np.pi * R * R * (self.length + self.reserve) + 4.0 / 3.0 * np.pi * R ** 3
 
 
 @dataclass

@@ -1,4 +1,5 @@
-"""Growth is exponential in volume; division conserves volume and places daughters end to end."""
+"""Growth is exponential in volume; division conserves volume and places daughters end to end inside
+the mother's envelope, the new poles' missing volume kept as a reserve that becomes length."""
 
 import numpy as np
 import pytest
@@ -27,8 +28,23 @@ def test_growth_is_exponential_in_volume():
     cells.length[:] = 1.0
     v0 = cells.volumes(P.R)
     for _ in range(100):
-        grow(cells, P.R, 0.01)
+        grow(cells, P.R, 0.01, P.septum_time)
     np.testing.assert_allclose(cells.volumes(P.R), v0 * np.exp(0.6 * 1.0), rtol=1e-12)
+
+
+def test_reserve_turns_into_length_and_growth_stays_exponential_in_volume():
+    rng = np.random.default_rng(11)
+    cells = _cells(5, rng)
+    cells.length[:] = 0.7
+    cells.reserve[:] = P.R / 3
+    v0 = cells.volumes(P.R)
+    for _ in range(100):
+        grow(cells, P.R, 0.01, P.septum_time)
+    # total volume exponential, whatever the reserve does
+    np.testing.assert_allclose(cells.volumes(P.R), v0 * np.exp(0.6 * 1.0), rtol=1e-12)
+    # the reserve decays with the septum time and has become length
+    np.testing.assert_allclose(cells.reserve, P.R / 3 * np.exp(-1.0 / P.septum_time), rtol=1e-10)
+    assert np.all(cells.reserve < 1e-4)
 
 
 def test_division_conserves_volume_and_counts():
@@ -45,7 +61,28 @@ def test_division_conserves_volume_and_counts():
     vd = out.volumes(P.R)
     np.testing.assert_allclose(vd[:50] + vd[50:], vm, rtol=1e-13)
     np.testing.assert_array_equal(out.generation, 1)
-    np.testing.assert_allclose(out.birth_length, out.length)
+    # birth length = cylinder-equivalent length of the daughter's volume
+    np.testing.assert_allclose(out.birth_length, out.length + out.reserve, rtol=1e-13)
+    # each daughter keeps R/3 of cylinder length (the volume its new pole lacks) in reserve
+    np.testing.assert_allclose(out.reserve, P.R / 3, rtol=1e-9)
+
+
+def test_daughters_stay_inside_the_mother_envelope():
+    # the outer pole of each daughter is where the mother's pole was: no new overlap with
+    # neighbours beyond the mother's (up to the orientation noise, which turns each daughter about
+    # its own centre)
+    rng = np.random.default_rng(8)
+    cells = _cells(200, rng)
+    p = AgentParams(orientation_kappa=1e12)
+    out = divide(cells, np.arange(200), Generator(PCG64(9)), p)
+    for i in range(200):
+        n, c, l = cells.ori[i], cells.pos[i], cells.length[i]
+        tips = sorted([np.dot(out.pos[k] - c, n) + s * (0.5 * out.length[k] + P.R)
+                       for k in (i, 200 + i) for s in (-1, 1)])
+        assert tips[0] == pytest.approx(-(0.5 * l + P.R), abs=1e-12)
+        assert tips[-1] == pytest.approx(0.5 * l + P.R, abs=1e-12)
+        # the new poles meet at the division plane (caps touching)
+        assert tips[2] - tips[1] == pytest.approx(0.0, abs=1e-12)
 
 
 def test_daughters_are_end_to_end_with_small_noise():
