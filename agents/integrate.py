@@ -351,6 +351,19 @@ class ChebyshevStepper:
         self.reused = 0
         self.rho_estimates = 0
         self.rho_evaluations = 0  # force evaluations spent on spectral-radius estimates
+        # rejected attempts by cause: displacement limit, glass contact lost, error estimate
+        self.rejections = {"displacement": 0, "glass": 0, "error": 0}
+        # cap the first attempt's dt by the displacement rule at the start speeds (times this
+        # factor; 0 disables the cap): after a division the step carried over from the previous
+        # state ignores the newborns' speeds, and most displacement rejections were of that kind
+        # (183 of 220 attempts rejected in 1500 steps at 4458 cells without the cap, 27 of 42 with it)
+        self.start_cap = 1.0
+        self.rho_after_rejection = 12
+        # re-estimate rho after a division or a release of gel (True), or only every rho_every
+        # steps and after rejections (False): the stiffest modes are jammed contacts anywhere in
+        # the colony, not the newborns, and an underestimate is caught by the error estimate
+        # (-9 % force evaluations per simulated hour at 4801 cells)
+        self.rho_on_change = False
 
     def _chebyshev(self, stages):
         c = self._coefficients.get(stages)
@@ -426,7 +439,8 @@ class ChebyshevStepper:
             self.reused += 1
         else:
             f0, k0 = self._rate(y0, cells, gpos, mobile, bonded)
-        if structure_changed or self.rho is None or self.since_rho >= self.rho_every:
+        if ((structure_changed and self.rho_on_change) or self.rho is None
+                or self.since_rho >= self.rho_every):
             self.rho = self.spectral_radius(y0, f0, cells, gpos, mobile, bonded)
             self.since_rho = 0
         self.since_rho += 1
@@ -435,6 +449,10 @@ class ChebyshevStepper:
             speed = largest_motion(cells.length, p.R, *k0)
             if speed > 0:
                 dt = max(min(dt, limit / speed), p.dt_min)
+        elif self.start_cap > 0.0:
+            speed = largest_motion(cells.length, p.R, *k0)
+            if speed > 0:
+                dt = max(min(dt, self.start_cap * limit / speed), p.dt_min)
         rejected = 0
         while True:
             stages = 1
@@ -452,10 +470,12 @@ class ChebyshevStepper:
             moved = self._largest_displacement(y1 - y0, cells, p.R)
             if self.displacement_rule == "actual" and moved > limit and dt > p.dt_min:
                 rejected += 1
+                self.rejections["displacement"] += 1
                 dt = max(0.9 * dt * limit / moved, p.dt_min)
                 continue
             if self._breaks_glass_contact(y0, y1, cells, p.R) and dt > p.dt_min:
                 rejected += 1
+                self.rejections["glass"] += 1
                 dt = max(0.5 * dt, p.dt_min)
                 continue
             err = np.inf
@@ -480,9 +500,11 @@ class ChebyshevStepper:
                 if err <= p.tolerance or dt <= p.dt_min:
                     break
             rejected += 1
+            self.rejections["error"] += 1
             shrink = 0.5 if not np.isfinite(err) else max(0.2, min(0.5, 0.9 * math.sqrt(p.tolerance / err)))
             dt = max(shrink * dt, p.dt_min)
-            self.rho = self.spectral_radius(y0, f0, cells, gpos, mobile, bonded, iterations=12)
+            self.rho = self.spectral_radius(y0, f0, cells, gpos, mobile, bonded,
+                                            iterations=self.rho_after_rejection)
         grow = 2.0 if err == 0.0 else min(2.0, max(0.3, 0.9 * math.sqrt(p.tolerance / err)))
         if self.displacement_rule == "actual" and moved > 0.0:
             grow = min(grow, 0.9 * limit / moved)

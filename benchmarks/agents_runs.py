@@ -38,6 +38,7 @@ def main(argv=None):
     summary["rho_evaluations"] = sim.stepper.rho_evaluations
     summary["rho_estimates"] = sim.stepper.rho_estimates
     summary["list_builds"] = sim.dynamics.list_builds
+    summary["rejections"] = sim.stepper.rejections  # rejected attempts by cause (this process)
     summary["load_average_end"] = os.getloadavg()
     print(json.dumps(summary), flush=True)
     if args.json:
