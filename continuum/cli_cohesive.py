@@ -17,7 +17,7 @@ def configure(parser):
                         help=f"interface strength / mu (default {DEFAULT_SIGMA_MAX})")
     parser.add_argument("--nu", type=float, default=0.5, help="Poisson ratio (default 0.5)")
     parser.add_argument("--level", type=int, default=DEFAULT_LEVEL,
-                        help=f"mesh level: base cells min(0.04, l_c/10) / 2^level (default {DEFAULT_LEVEL})")
+                        help=f"mesh level: base cells min(0.08, l_c/2.5) / 2^level (default {DEFAULT_LEVEL})")
     parser.add_argument("--opened", choices=OPENED, default="damage",
                         help="where the pressure acts on the interface (default damage)")
     parser.add_argument("--pressure", choices=("continuous", "dg0", "dg1"), default="continuous",

@@ -62,8 +62,12 @@ OPENED = tuple(OPENED_RAMP_START)
 DEFAULT_SIGMA_MAX = 1.0  # units of mu
 DEFAULT_LEVEL = 0
 CONTACT_STIFFNESS = 100.0  # floor of the compression penalty, mu / r_i
-H_LEVEL0 = 0.04  # base cell size at level 0, units of r_i
-CELLS_PER_COHESIVE_LENGTH = 10  # at level 0, doubled per level
+# Base cell size at level 0: min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH), halved per level.
+# Measured (M = 10, sigma_max = mu, to V = 1e3; docs/benchmarks.md): r_b of l_c / 2.5 differs from
+# that of l_c / 10 by at most 5.4e-3 along the whole path (l_c / 5: 2e-4), at a quarter of the dofs
+# and 0.34 of the CPU time, so level 0 is the coarse one and the finer levels are the check.
+H_LEVEL0 = 0.08  # units of r_i
+CELLS_PER_COHESIVE_LENGTH = 2.5
 
 
 def fracture_energy(M):
@@ -189,7 +193,7 @@ class CohesiveBlister(Blister):
     r_fine : float
         End of the fine part of the base mesh (units of r_i); choose above the largest r_b expected.
     level : int
-        Refinement level: the base cell size is min(0.04, l_c / 4) / 2^level.
+        Refinement level: the base cell size is min(0.08, l_c / 2.5) / 2^level.
     nu : float
         Poisson ratio (0.5 or [0.3, 0.5)).
     opened : {"damage", "opening", "softening"}
@@ -205,6 +209,8 @@ class CohesiveBlister(Blister):
     h_min : float, optional
         Base cell size, overriding the level rule (for a path on which nothing breaks, where the
         process zone need not be resolved).
+    factorization : {"lu", "ldlt"}
+        MUMPS factorisation of the bordered tangent (symmetric: every term derives from one energy).
     """
 
     # Points of the base that switch between loading and unloading make Newton's convergence
@@ -213,7 +219,8 @@ class CohesiveBlister(Blister):
 
     def __init__(self, M, sigma_max=DEFAULT_SIGMA_MAX, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
                  opened="damage", beta=1.0, toughness=None,
-                 R_out_factor=50.0, pressure="continuous", h_min=None, comm=MPI.COMM_WORLD):
+                 R_out_factor=50.0, pressure="continuous", h_min=None, factorization="lu",
+                 comm=MPI.COMM_WORLD):
         self.M = validate.positive("M", M)
         self.law = CubicLaw(fracture_energy(M), validate.positive("sigma_max", sigma_max), beta)
         self.opened = validate.choice("opened", opened, OPENED)
@@ -228,7 +235,7 @@ class CohesiveBlister(Blister):
         self.h_min = validate.positive("h_min", h_min)
         self._toughness = toughness
         super().__init__(level=level, R_out=R_out_factor * self.r_fine, nu=nu, pressure=pressure,
-                         comm=comm)
+                         factorization=factorization, comm=comm)
         self._forms["interface"] = dolfinx.fem.form(self._interface_energy)
         self._forms["dissipated"] = dolfinx.fem.form(self._dissipated)
         self.work = 0.0
@@ -566,8 +573,8 @@ class Delamination:
 
 def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVEL, opened="damage",
                V_start=1e-2, per_decade=8, r_fine=None, toughness=None, max_step_ratio=1.25,
-               pressure="continuous", h_min=None, comm=MPI.COMM_WORLD, progress=None,
-               problem_out=None):
+               pressure="continuous", h_min=None, factorization="lu", comm=MPI.COMM_WORLD,
+               progress=None, problem_out=None):
     """Grow the biofilm from V_start to V_max on the cohesive interface; a :class:`Delamination`.
 
     Parameters
@@ -578,7 +585,7 @@ def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVE
         Final volume in units of r_i^3.
     sigma_max : float
         Interface strength in units of mu.
-    nu, level, opened, toughness, pressure, h_min
+    nu, level, opened, toughness, pressure, h_min, factorization
         See :class:`CohesiveBlister`.
     V_start, per_decade : float, int
         First output volume and output volumes per decade.
@@ -601,7 +608,8 @@ def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVE
     if r_fine is None:
         r_fine = default_fine_radius(M, V_max, sigma_max, 0.5 if nu == 0.5 else nu)
     problem = CohesiveBlister(M, sigma_max, r_fine=r_fine, level=level, nu=nu, opened=opened,
-                              toughness=toughness, pressure=pressure, h_min=h_min, comm=comm)
+                              toughness=toughness, pressure=pressure, h_min=h_min,
+                              factorization=factorization, comm=comm)
     samples = trajectory(problem, volume_path(V_max, V_start, per_decade), max_step_ratio, progress)
     result = Delamination(M=M, sigma_max=sigma_max, nu=problem.nu, level=problem.level,
                           opened=opened, r_fine=problem.r_fine, h_min=problem.h_min,
