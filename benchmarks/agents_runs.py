@@ -1,6 +1,7 @@
 """Full agent runs with gel: wall time to 2**G cells (10 and 13 generations; 15 as a stretch).
 
     /usr/bin/python3 benchmarks/agents_runs.py --generations 10 [--seed 1] [--out DIR] [--json f]
+        [--tolerance TOL] [--max-step-fraction F]
 
 Each run is the CLI's ``Simulation`` with default parameters; the JSON line printed is the run's
 summary (cells, gel particles, steps, seconds, r_b, theta, max overlap ...). Runs checkpoint to
@@ -26,10 +27,13 @@ def main(argv=None):
     ap.add_argument("--out", default=None)
     ap.add_argument("--json", default=None)
     ap.add_argument("--no-gel", action="store_true")
+    ap.add_argument("--tolerance", type=float, default=AgentParams.tolerance)
+    ap.add_argument("--max-step-fraction", type=float, default=AgentParams.max_step_fraction)
     args = ap.parse_args(argv)
     out = args.out or os.path.join("out", f"agents_g{args.generations}")
-    sim = Simulation(AgentParams(gel=not args.no_gel), generations=args.generations, seed=args.seed,
-                     out=out, progress=True)
+    params = AgentParams(gel=not args.no_gel, tolerance=args.tolerance,
+                         max_step_fraction=args.max_step_fraction)
+    sim = Simulation(params, generations=args.generations, seed=args.seed, out=out, progress=True)
     cpu = time.process_time()
     summary = sim.run()
     # CPU time of this process: less sensitive than wall time to other jobs on the shared machine
