@@ -86,10 +86,12 @@ class AgentParams:
         "rkc" (default): first-order damped Runge-Kutta-Chebyshev, step set by the displacement rule,
         stages by the spectral radius; "heun": Heun-Euler with error control by ``tolerance``.
     tolerance : float
-        Local error tolerance of the adaptive step per step (um). Choice: 0.05 (= R/16); see
-        benchmarks/agents_tolerance.py for runtime against accuracy.
+        Local error tolerance of the adaptive step per step (um). Choice: 0.1 (= R/8): the
+        observables show no trend over 0.02 ... 0.2 um (benchmarks/agents_tolerance.py), and 13
+        generations with 0.1 / 0.1 ended within 3.4 % in r_b, 1 % in height, 0.3 deg in theta and 0.6 %
+        in max overlap of 0.05 / 0.05, at 0.71 of the CPU time (docs/benchmarks.md).
     max_step_fraction : float
-        Maximum displacement per step as a fraction of R. Choice: 0.05.
+        Maximum displacement per step as a fraction of R. Choice: 0.1 (see ``tolerance``).
     dt_initial, dt_max, dt_min : float
         Step bounds (h).
     """
@@ -121,8 +123,8 @@ class AgentParams:
     gel_box_factor: float = 3.0
     gel_freeze_distance: float = 12.0
     integrator: str = "rkc"
-    tolerance: float = 5.0e-2
-    max_step_fraction: float = 0.05
+    tolerance: float = 0.1
+    max_step_fraction: float = 0.1
     dt_initial: float = 1.0e-4
     dt_max: float = 5.0e-3
     dt_min: float = 1.0e-9
