@@ -67,6 +67,11 @@ CONTACT_STIFFNESS = 100.0  # floor of the compression penalty, mu / r_i
 # that of l_c / 10 by at most 5.4e-3 along the whole path (l_c / 5: 2e-4), at a quarter of the dofs
 # and 0.34 of the CPU time, so level 0 is the coarse one and the finer levels are the check.
 H_LEVEL0 = 0.08  # units of r_i
+# Start of the pseudo-viscosity of relax_to, in units of the intact stiffness K0. Measured (M = 10,
+# sigma_max = mu, level 0, from V = 1 to 1.2 on a stable path): c = K0 creeps, 126 pseudo-steps, and
+# stops 0.3 % short of r_b from plain Newton; c = 0.004 K0 takes 4. Too small a c is caught by
+# Newton failing, after which c is raised fourfold.
+RELAX_VISCOSITY = 0.01
 CELLS_PER_COHESIVE_LENGTH = 2.5
 
 
@@ -300,33 +305,65 @@ class CohesiveBlister(Blister):
         np.maximum(self.kappa.x.array, lam, out=self.kappa.x.array)
         self._last_VP = (self.scalar("volume"), P, dP)
 
-    def relax_to(self, V_target, viscosity=None, max_steps=200, tol=1e-9):
+    def relax_to(self, V_target, viscosity=None, max_steps=200, tol=1e-4, max_stiffening=6):
         """Cross a snap-through: reach the equilibrium at V_target by damped pseudo-time steps.
 
         Where the equilibrium path turns back in V (unstable crack growth under volume control)
         Newton finds no nearby equilibrium at any smaller step. Each pseudo-step here adds
         c/2 int |u - u_previous|^2 over the interface to the energy, which makes the step convex
-        for c above the softening slope of the law, and is repeated from its own result until the
-        solution stops changing; a final undamped Newton solve confirms the equilibrium. Returns the
-        number of pseudo-steps. The energy released by the jump is whatever the pressure's work
-        exceeds the stored and dissipated energy by afterwards (reported, not hidden).
+        for c large enough (the law's steepest softening slope is K0 / 3; the gel adds its own
+        stiffness), and is
+        repeated from its own result; the history is updated after every pseudo-step, so damage
+        grows along the relaxation as it would in time. A pseudo-step that Newton cannot solve is
+        retried with c four times larger (up to ``max_stiffening`` times); after a success c
+        halves back towards its start. Whenever the largest nodal change of a pseudo-step falls
+        below ``tol`` times the largest displacement, an undamped Newton solve is tried from there:
+        it ends the relaxation when it converges (the equilibrium), otherwise the pseudo-steps go on.
+
+        Returns the number of pseudo-steps; raises ConvergenceError after ``max_steps``. The energy
+        released by the jump is whatever the pressure's work exceeds the stored and dissipated
+        energy by afterwards (reported by :func:`trajectory`, not hidden).
         """
-        c = 27.0 / 4.0 * self.law.sigma_max / self.law.delta_c if viscosity is None else viscosity
-        self.viscosity.value = c
+        from continuum.blister import ConvergenceError
+
+        c_start = RELAX_VISCOSITY * self.law.K0 if viscosity is None else viscosity
+        c, stiffenings = c_start, 0
         self._tangent = None
+        next_check = tol
         try:
             for step in range(1, max_steps + 1):
+                snap = self.snapshot()
                 self.w_previous.x.array[:] = self.w.x.array
-                self.newton(V_target, max_iterations=self.max_newton_iterations)
+                self.viscosity.value = c
+                try:
+                    self.newton(V_target, max_iterations=self.max_newton_iterations)
+                except ConvergenceError:
+                    self.restore(snap)
+                    stiffenings += 1
+                    if stiffenings > max_stiffening:
+                        raise
+                    c *= 4.0
+                    continue
+                c = max(c_start, 0.5 * c)
                 change = np.abs(self.w.x.array - self.w_previous.x.array).max()
+                size = np.abs(self.w.x.array).max()
                 change = self.comm.allreduce(change, op=MPI.MAX)
-                if change < tol:
-                    break
+                size = self.comm.allreduce(size, op=MPI.MAX)
+                if change > next_check * size:
+                    continue
+                snap = self.snapshot()
+                self.viscosity.value = 0.0
+                self._tangent = None
+                try:
+                    self.newton(V_target, max_iterations=self.max_newton_iterations)
+                    return step
+                except ConvergenceError:
+                    self.restore(snap)
+                    next_check = 0.1 * change / size  # not yet: try again once it has settled more
         finally:
             self.viscosity.value = 0.0
-        self._tangent = None
-        self.newton(V_target, max_iterations=self.max_newton_iterations)
-        return step
+        raise ConvergenceError(f"relax_to: no equilibrium at V={V_target:.6g} after {max_steps} "
+                               "pseudo-steps", step=None)
 
     # -- observables ----------------------------------------------------------------------------
     def front(self):
@@ -435,32 +472,36 @@ def volume_path(V_max, V_start=1e-2, per_decade=12):
     return np.geomspace(V_start, V_max, n + 1)
 
 
-def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None):
+def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
+               snap_cutbacks=5, relax_steps=200):
     """Walk ``problem`` (a :class:`CohesiveBlister`) through ``volumes``; a list of :class:`Sample`.
 
     Between output volumes the adaptive log-V stepping of :meth:`Blister.solve_to` takes as many
     steps as Newton needs (each at most ``max_step_ratio`` in V). ``progress`` is called with each
-    sample. If ``snaps`` is a list, a step that fails after all cutbacks is treated as a
-    snap-through: :meth:`CohesiveBlister.relax_to` crosses it and a record (V, r_b before and
-    after, energy released) is appended; otherwise the ConvergenceError propagates.
+    sample. If ``snaps`` is a list, a step that still fails after ``snap_cutbacks`` cutbacks is
+    treated as a snap-through: :meth:`CohesiveBlister.relax_to` (at most ``relax_steps``
+    pseudo-steps) crosses it to 1.01 times the last converged volume and a record (V, r_b before
+    and after, energy released) is appended; otherwise the ConvergenceError propagates.
     """
     from continuum.blister import ConvergenceError
 
     samples = []
+    cutbacks = 10 if snaps is None else snap_cutbacks
     for V in volumes:
         while True:
             try:
-                state, _ = problem.solve_to(float(V), max_step_ratio=max_step_ratio)
+                state, _ = problem.solve_to(float(V), max_step_ratio=max_step_ratio,
+                                            max_cutbacks=cutbacks)
                 break
             except ConvergenceError as exc:
                 if snaps is None or exc.step is None:
                     raise
                 V_from, V_to = exc.step
-                V_jump = V_from * 1.01 if V_to > V_from else V_to
+                V_jump = min(V_from * 1.01, float(V)) if V_to > V_from else V_to
                 r_before, _ = problem.front()
                 U_e, interface, _ = problem.energies()
                 gap_before = problem.work - U_e - interface
-                pseudo_steps = problem.relax_to(V_jump)
+                pseudo_steps = problem.relax_to(V_jump, max_steps=relax_steps)
                 problem._last_VP = (problem.scalar("volume"), float(problem.P.value), None)
                 r_after, _ = problem.front()
                 U_e, interface, _ = problem.energies()

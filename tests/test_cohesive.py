@@ -68,6 +68,31 @@ def test_interface_does_not_heal_on_unloading(stiff_path):
     assert abs(problem.work - U_e - interface) < 0.01 * problem.work
 
 
+def test_relax_to_reaches_the_newton_equilibrium_on_a_stable_path():
+    # Where a plain Newton step exists, the damped pseudo-time relaxation used to cross
+    # snap-throughs must end at an equilibrium next to Newton's, without healing. Not the same one:
+    # damage admits equilibria in which part of the process zone has unloaded elastically (the
+    # damped pseudo-steps hold the interface back, so some of it unloads), and those arrest the
+    # front a little earlier (here 0.4 % of r_b, 7 % of a base cell, pressure 3 % higher, while
+    # Newton's equilibrium is the same to 1e-11 for load steps of 1 % and 25 %).
+    ends = []
+    for relax in (False, True):
+        problem = CohesiveBlister(10.0, sigma_max=1.0, r_fine=2.5, level=0)
+        trajectory(problem, volume_path(1.0, 0.1, 4))
+        r_start = problem.front()[0]
+        assert r_start > 1.05  # delaminating: the history matters
+        if relax:
+            assert problem.relax_to(1.2) >= 1
+        else:
+            problem.solve_to(1.2, max_step_ratio=1.25)
+        ends.append((problem.front()[0], float(problem.P.value), problem.energies()[2]))
+    (r_newton, p_newton, d_newton), (r_relax, p_relax, d_relax) = ends
+    assert r_newton - r_start > 0.1  # the front moved by more than a cell
+    assert abs(r_relax - r_newton) < 0.1 * problem.h_min
+    assert p_relax == pytest.approx(p_newton, rel=0.05)
+    assert d_relax == pytest.approx(d_newton, rel=0.02)
+
+
 def test_small_M_cavitates_like_the_clamped_blister():
     # M = 0.2 (soft gel, tough interface): the energy model's onset is far beyond V = 4, so the front
     # must stay at the defect edge while the bulb grows, and with a strong, stiff interface
