@@ -72,6 +72,10 @@ H_LEVEL0 = 0.08  # units of r_i
 # stops 0.3 % short of r_b from plain Newton; c = 0.004 K0 takes 4. Too small a c is caught by
 # Newton failing, after which c is raised fourfold.
 RELAX_VISCOSITY = 0.01
+# MUMPS LDL^T of the symmetric bordered tangent (every term derives from one energy): half the
+# flops of LU; with OpenBLAS 0.10 s against 0.14 s per factorisation at 22 531 dofs (M = 10,
+# level 0, r_fine 30.5; 2026-12-15), same path to 1e-12.
+DEFAULT_FACTORIZATION = "ldlt"
 CELLS_PER_COHESIVE_LENGTH = 2.5
 
 
@@ -224,8 +228,8 @@ class CohesiveBlister(Blister):
 
     def __init__(self, M, sigma_max=DEFAULT_SIGMA_MAX, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
                  opened="damage", beta=1.0, toughness=None,
-                 R_out_factor=50.0, pressure="continuous", h_min=None, factorization="lu",
-                 comm=MPI.COMM_WORLD):
+                 R_out_factor=50.0, pressure="continuous", h_min=None,
+                 factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD):
         self.M = validate.positive("M", M)
         self.law = CubicLaw(fracture_energy(M), validate.positive("sigma_max", sigma_max), beta)
         self.opened = validate.choice("opened", opened, OPENED)
@@ -497,12 +501,14 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
                 if snaps is None or exc.step is None:
                     raise
                 V_from, V_to = exc.step
-                V_jump = min(V_from * 1.01, float(V)) if V_to > V_from else V_to
+                # Past the last converged volume by 1 % (the failed step may have shrunk to nothing).
+                V_jump = min(V_from * 1.01, float(V)) if V_to >= V_from else V_to
                 r_before, _ = problem.front()
                 U_e, interface, _ = problem.energies()
                 gap_before = problem.work - U_e - interface
                 pseudo_steps = problem.relax_to(V_jump, max_steps=relax_steps)
                 problem._last_VP = (problem.scalar("volume"), float(problem.P.value), None)
+                problem._log_step = None  # the cutbacks shrank it to the failed step; start afresh
                 r_after, _ = problem.front()
                 U_e, interface, _ = problem.energies()
                 released = (problem.work - U_e - interface) - gap_before
@@ -531,6 +537,11 @@ def default_fine_radius(M, V_max, sigma_max, nu=0.5):
     return 1.25 * r_model + min(2.0 * l_c, r_model) + 0.5
 
 
+def _delaminated(sample):
+    """Whether the front has left the defect edge (beyond round-off of the edge node's r = 1)."""
+    return sample.r_b > 1.0 + 1e-9
+
+
 @dataclasses.dataclass
 class Delamination:
     """A cohesive-zone trajectory and its summary (units r_i, mu)."""
@@ -553,7 +564,7 @@ class Delamination:
     def onset_bracket(self):
         """(V before, V after) the first output volume at which the front has left the defect."""
         for previous, sample in zip(self.samples, self.samples[1:]):
-            if sample.r_b > 1.0:
+            if _delaminated(sample):
                 return previous.V, sample.V
         return None
 
@@ -568,7 +579,7 @@ class Delamination:
         bracket = self.onset_bracket
         if bracket is None:
             return None
-        after = [s for s in self.samples if s.r_b > 1.0][:2]
+        after = [s for s in self.samples if _delaminated(s)][:2]
         if len(after) < 2 or after[1].r_b <= after[0].r_b:
             return math.sqrt(bracket[0] * bracket[1])
         b, c = after
@@ -614,7 +625,8 @@ class Delamination:
 
 def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVEL, opened="damage",
                V_start=1e-2, per_decade=8, r_fine=None, toughness=None, max_step_ratio=1.25,
-               pressure="continuous", h_min=None, factorization="lu", comm=MPI.COMM_WORLD,
+               pressure="continuous", h_min=None, factorization=DEFAULT_FACTORIZATION,
+               comm=MPI.COMM_WORLD,
                progress=None, problem_out=None):
     """Grow the biofilm from V_start to V_max on the cohesive interface; a :class:`Delamination`.
 

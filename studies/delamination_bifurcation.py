@@ -59,19 +59,40 @@ def random_toughness(seed, spread, ell, modes=64, r_max=50.0):
     return multiplier
 
 
-def run(M, sigma, V_max, level, toughness, per_decade, r_fine=None):
-    """A trajectory with snap-through crossing; (samples, snaps, seconds)."""
+class _OverBudget(Exception):
+    """A path ran past its wall-time budget (it is stopped and reported, not hidden)."""
+
+
+def run(M, sigma, V_max, level, toughness, per_decade, r_fine=None, budget=None):
+    """A trajectory with snap-through crossing; (samples, snaps, seconds).
+
+    ``budget`` (seconds) stops a path at the first output volume past it, so one path that keeps
+    cutting back cannot hold up the whole study; the stop is recorded like a failed crossing.
+    """
     t0 = time.perf_counter()
     r_fine = r_fine or default_fine_radius(M, V_max, sigma)
     problem = CohesiveBlister(M, sigma, r_fine=r_fine, level=level, toughness=toughness,
                               comm=MPI.COMM_SELF)
     snaps, samples = [], []
+
+    def progress(sample):
+        samples.append(sample)
+        if budget is not None and time.perf_counter() - t0 > budget:
+            raise _OverBudget
+
     try:
-        trajectory(problem, volume_path(V_max, 1e-2, per_decade), snaps=snaps,
-                   progress=samples.append)
+        trajectory(problem, volume_path(V_max, 1e-2, per_decade), snaps=snaps, progress=progress)
     except ConvergenceError as exc:  # reported with the record, not hidden: the path stops here
         snaps.append({"stopped": str(exc), "V": problem.V})
+    except _OverBudget:
+        snaps.append({"stopped": f"wall-time budget of {budget:g} s", "V": problem.V})
     return samples, snaps, time.perf_counter() - t0
+
+
+def snap_throughs(snaps, threshold=0.01):
+    """The crossings in which r_b jumped by more than ``threshold`` relative (the others crossed a
+    step Newton could not take without the front moving: no snap-through)."""
+    return [s for s in snaps if "r_b_after" in s and s["r_b_after"] > (1 + threshold) * s["r_b_before"]]
 
 
 def jumps(samples, threshold=0.05):
@@ -142,6 +163,8 @@ def main(argv=None):
     parser.add_argument("--spread", type=float, default=0.5, help="s.d. of ln Gamma")
     parser.add_argument("--random-ell", type=float, default=0.3, help="correlation length / r_i")
     parser.add_argument("--per-decade", type=int, default=8)
+    parser.add_argument("--path-budget", type=float, default=1200.0,
+                        help="wall seconds after which a path is stopped and reported (default 1200)")
     parser.add_argument("--quick", action="store_true", help="one M, two realisations, V = 3")
     args = parser.parse_args(argv)
     if args.quick:
@@ -156,8 +179,11 @@ def main(argv=None):
             toughness = tough_edge(extra, args.ell) if extra != 1.0 else None
         else:
             toughness = random_toughness(extra, args.spread, args.random_ell)
-        samples, snaps, seconds = run(M, args.sigma_max, args.V_max, 0, toughness, args.per_decade)
+        samples, snaps, seconds = run(M, args.sigma_max, args.V_max, 0, toughness, args.per_decade,
+                                      budget=args.path_budget)
         rec = {"kind": kind, "M": M, "samples": [s.as_dict() for s in samples], "snaps": snaps,
+               "snap_throughs": snap_throughs(snaps),
+               "max_energy_balance_error": max(s.energy_balance_error for s in samples),
                "seconds": seconds, "jumps": jumps(samples),
                "theta_final": samples[-1].theta_deg, "r_b_final": samples[-1].r_b,
                "V_final": samples[-1].V}
@@ -165,7 +191,8 @@ def main(argv=None):
         mine.append(rec)
         print(f"[rank {comm.rank}] {kind} M={M:g} {extra}: r_b={rec['r_b_final']:.4g} "
               f"theta={rec['theta_final']:.3g} deg at V={rec['V_final']:.4g}, "
-              f"{len(snaps)} snap(s), {seconds:.0f} s", file=sys.stderr, flush=True)
+              f"{len(snaps)} crossing(s), {len(rec['snap_throughs'])} snap-through(s), "
+              f"{seconds:.0f} s", file=sys.stderr, flush=True)
     gathered = comm.gather(mine, root=0)
     if comm.rank != 0:
         return None
@@ -177,6 +204,8 @@ def main(argv=None):
         "seconds": time.perf_counter() - t0, "mpi_ranks": comm.size, "sigma_max": args.sigma_max,
         "V_max": args.V_max,
         "initiation": [{"M": r["M"], "A": r["A"], "snaps": r["snaps"], "jumps": r["jumps"],
+                        "snap_throughs": r["snap_throughs"],
+                        "max_energy_balance_error": r["max_energy_balance_error"],
                         "r_b_final": r["r_b_final"], "theta_final": r["theta_final"],
                         "V_final": r["V_final"],
                         "r_b_energy_model": quasi_static_radius(args.V_max, r["M"]),
@@ -185,6 +214,10 @@ def main(argv=None):
                    "theta_final": thetas, "r_b_final": [r["r_b_final"] for r in random_runs],
                    "V_final": [r["V_final"] for r in random_runs],
                    "snaps": sum(len(r["snaps"]) for r in random_runs),
+                   "snap_throughs": sum(len(r["snap_throughs"]) for r in random_runs),
+                   "stopped_early": [r["seed"] for r in random_runs
+                                     if any("stopped" in s for s in r["snaps"])],
+                   "max_energy_balance_error": [r["max_energy_balance_error"] for r in random_runs],
                    "bimodality_coefficient": bimodality_coefficient(thetas),
                    "bimodal": (bimodality_coefficient(thetas) or 0.0) > 5.0 / 9.0},
     }
@@ -205,7 +238,8 @@ def main(argv=None):
         json.dump(summary, fh, indent=1)
     os.replace(tmp, os.path.join(args.out, "summary.json"))
     for r in summary["initiation"]:
-        print(f"M={r['M']:g} A={r['A']:g}: snaps {len(r['snaps'])}, jumps {len(r['jumps'])}, "
+        print(f"M={r['M']:g} A={r['A']:g}: crossings {len(r['snaps'])}, snap-throughs "
+              f"{len(r['snap_throughs'])}, jumps {len(r['jumps'])}, "
               f"r_b={r['r_b_final']:.3f} (model {r['r_b_energy_model']:.3f}), "
               f"theta={r['theta_final']:.2f} deg")
     rnd = summary["random"]
