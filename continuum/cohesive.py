@@ -386,8 +386,10 @@ class CohesiveBlister(Blister):
         r, k = data[:, 0], data[:, 1]
         r, unique = np.unique(r, return_index=True)
         k = k[unique]
-        r_b = _crossing(r, k, 1.0)
-        r_soft = _crossing(r, k, 1.0 / 3.0)
+        # Nothing broken: the front is the defect edge, r_i = 1 exactly (the edge node's coordinate
+        # carries round-off: 1 + 2e-16 with OpenBLAS).
+        r_b = _crossing(r, k, 1.0, 1.0)
+        r_soft = _crossing(r, k, 1.0 / 3.0, 1.0)
         return r_b, max(r_soft - r_b, 0.0)
 
     def profile(self):
@@ -418,15 +420,16 @@ class CohesiveBlister(Blister):
         return self.scalar("energy"), self.scalar("interface"), self.scalar("dissipated")
 
 
-def _crossing(r, k, level):
-    """The outermost r where k reaches ``level``, interpolated linearly to the next node; r[0] if none.
+def _crossing(r, k, level, none):
+    """The outermost r where k reaches ``level``, interpolated linearly to the next node; ``none``
+    if no node does.
 
     Outermost, not the end of a run from the defect edge: a tougher ligament behind the front
     (a tough edge, random toughness) may hold while the interface beyond it has broken.
     """
     above = np.nonzero(k >= level)[0]
     if above.size == 0:
-        return float(r[0])
+        return float(none)
     j = int(above[-1])
     if j == r.size - 1:
         return float(r[j])
