@@ -326,6 +326,10 @@ class Blister:
     frozen_contraction = 0.25
     #: Bound on all iterations (full and frozen) as a multiple of the factorisation budget.
     frozen_iteration_factor = 1
+    #: Step control of solve_to: grow the log-V step by half after at most this many factorisations,
+    #: shrink it to 0.7 after more than ``step_shrink_above``.
+    step_grow_at_most = 4
+    step_shrink_above = 8
 
     #: A correction below this fraction of etol may end Newton on the volume after it (see _accept):
     #: 1 (default) saves a factorisation at most volume steps (a 71-point path on the 20-cell mesh of
@@ -400,9 +404,9 @@ class Blister:
                     continue
                 total_iterations += iterations
                 # The cost of a step is its factorisations (frozen-tangent iterations are cheap).
-                if self.factorizations <= 4:
+                if self.factorizations <= self.step_grow_at_most:
                     log_step *= 1.5
-                elif self.factorizations > 8:
+                elif self.factorizations > self.step_shrink_above:
                     log_step *= 0.7
                 self._log_step = log_step
                 break
