@@ -260,9 +260,7 @@ class Blister:
         history = []
         step, step_P = predicted if predicted is not None else (None, 0.0)
         damping = 1.0
-        frozen = False  # reuse the last factorisation for this iteration (see frozen_tangent_below)
-        self.factorizations = 0
-        for iteration in range(self.frozen_iteration_factor * (max_iterations + 1)):
+        for iteration in range(max_iterations + 1):
             self._assemble_vector(self.G, self._forms["G"])
             self._assemble_vector(self.g, self._forms["g"])
             volume = self.scalar("volume")
@@ -281,12 +279,8 @@ class Blister:
                 self._assemble_vector(self.g, self._forms["g"])
                 volume = self.scalar("volume")
                 residual = self.G.norm() + 0.0 * self.scalar("energy")
-            if not frozen:
-                if self.factorizations > max_iterations:
-                    break
-                self._assemble_tangent()
-                self.ksp.setOperators(self.K)
-                self.factorizations += 1
+            self._assemble_tangent()
+            self.ksp.setOperators(self.K)
             self.G.scale(-1.0)
             self.ksp.solve(self.G, self.a)
             self.ksp.solve(self.g, self.b)
@@ -298,7 +292,6 @@ class Blister:
             self.a.axpy(dP, self.b)
             energy_error = abs(self.a.dot(self.G)) / max(abs(float(self.P.value) * V_target), 1e-300)
             volume_error = abs(volume - V_target) / V_target
-            previous_error = history[-1][0] if history else math.inf
             history.append((energy_error, volume_error))
             self._update(self.a)
             self.P.value = float(self.P.value) + dP
@@ -313,20 +306,9 @@ class Blister:
                 self._converged()
                 return iteration + 1
             step, step_P, damping = self.a, dP, 1.0
-            # A frozen tangent converges linearly; keep it only while it contracts fast enough.
-            frozen = (self.frozen_tangent_below is not None
-                      and energy_error < self.frozen_tangent_below
-                      and (not frozen or energy_error < self.frozen_contraction * previous_error))
         raise ConvergenceError(f"Newton did not converge in {max_iterations} iterations", history)
 
-    #: Once the energy error of a correction is below this, the next iterations reuse the factorised
-    #: tangent (residual assembly and two back-substitutions instead of assembly and factorisation)
-    #: for as long as each cuts the error by ``frozen_contraction``; None: always refactorise.
-    frozen_tangent_below = None
-    frozen_contraction = 0.25
-    #: Bound on all iterations (full and frozen) as a multiple of the factorisation budget.
-    frozen_iteration_factor = 1
-    #: Step control of solve_to: grow the log-V step by half after at most this many factorisations,
+    #: Step control of solve_to: grow the log-V step by half after at most this many iterations,
     #: shrink it to 0.7 after more than ``step_shrink_above``.
     step_grow_at_most = 4
     step_shrink_above = 8
@@ -371,8 +353,8 @@ class Blister:
     def solve_to(self, V_target, max_step_ratio=2.0, max_cutbacks=10, log=None):
         """Walk the volume from its current value to ``V_target`` along a logarithmic path.
 
-        The step (in log V) adapts: it grows by half after a step that converged with at most four
-        factorisations of the tangent, shrinks after a slow one, and is halved when Newton fails (cutback). After
+        The step (in log V) adapts: it grows by half after a step that converged in at most four
+        Newton iterations, shrinks after a slow one, and is halved when Newton fails (cutback). After
         ``max_cutbacks`` consecutive failures ConvergenceError is raised with the step and the residual
         history. Returns the State at V_target and the list of cutback events.
         """
@@ -403,10 +385,9 @@ class Blister:
                     log_step *= 0.5
                     continue
                 total_iterations += iterations
-                # The cost of a step is its factorisations (frozen-tangent iterations are cheap).
-                if self.factorizations <= self.step_grow_at_most:
+                if iterations <= self.step_grow_at_most:
                     log_step *= 1.5
-                elif self.factorizations > self.step_shrink_above:
+                elif iterations > self.step_shrink_above:
                     log_step *= 0.7
                 self._log_step = log_step
                 break

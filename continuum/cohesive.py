@@ -69,7 +69,7 @@ CONTACT_STIFFNESS = 100.0  # floor of the compression penalty, mu / r_i
 H_LEVEL0 = 0.08  # units of r_i
 # Start of the pseudo-viscosity of relax_to, in units of the intact stiffness K0. Measured (M = 10,
 # sigma_max = mu, level 0, from V = 1 to 1.2 on a stable path): c = K0 creeps, 126 pseudo-steps, and
-# stops 0.3 % short of r_b from plain Newton; c = 0.004 K0 takes 4. Too small a c is caught by
+# stops 0.3 % short of r_b from plain Newton; c = 0.004 K0 takes 4 pseudo-steps, 0.01 K0 5. Too small a c is caught by
 # Newton failing, after which c is raised fourfold.
 RELAX_VISCOSITY = 0.01
 # MUMPS LDL^T of the symmetric bordered tangent (every term derives from one energy): half the
@@ -420,8 +420,8 @@ class CohesiveBlister(Blister):
         return self.scalar("energy"), self.scalar("interface"), self.scalar("dissipated")
 
 
-def _crossing(r, k, level, none):
-    """The outermost r where k reaches ``level``, interpolated linearly to the next node; ``none``
+def _crossing(r, k, level, default):
+    """The outermost r where k reaches ``level``, interpolated linearly to the next node; ``default``
     if no node does.
 
     Outermost, not the end of a run from the defect edge: a tougher ligament behind the front
@@ -429,7 +429,7 @@ def _crossing(r, k, level, none):
     """
     above = np.nonzero(k >= level)[0]
     if above.size == 0:
-        return float(none)
+        return float(default)
     j = int(above[-1])
     if j == r.size - 1:
         return float(r[j])
