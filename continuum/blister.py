@@ -173,6 +173,7 @@ class Blister:
             pc.setFactorSetUpSolverType()
             pc.getFactorMatrix().setMumpsIcntl(14, 200)
         self._apex = self._apex_dof()
+        self.factorizations = 0  # for benchmarks: the cost of a path is about one per iteration
         self.V = 0.0
         self._tangent = None  # (b, g.b) at the last converged state, for the predictor
         self._log_step = None  # the adaptive step in ln V, kept from one solve_to call to the next
@@ -280,11 +281,8 @@ class Blister:
                 volume = self.scalar("volume")
                 residual = self.G.norm() + 0.0 * self.scalar("energy")
             self._assemble_tangent()
-            self.ksp.setOperators(self.K)
             self.G.scale(-1.0)
-            self.ksp.solve(self.G, self.a)
-            self.ksp.solve(self.g, self.b)
-            reason = self.ksp.getConvergedReason()
+            reason = self._solve_tangent()
             if reason < 0:
                 raise ConvergenceError(f"linear solver failed (KSP reason {reason})", history)
             gb = self.g.dot(self.b)
@@ -307,6 +305,21 @@ class Blister:
                 return iteration + 1
             step, step_P, damping = self.a, dP, 1.0
         raise ConvergenceError(f"Newton did not converge in {max_iterations} iterations", history)
+
+    def _solve_tangent(self):
+        """Factorise K and solve K a = -G (G already negated) and K b = g; the KSP's converged reason.
+
+        Measured and not taken (M = 10 cohesive path, V = 422-750, serial, 2026-12-15): the last
+        factorisation as preconditioner of GMRES on the current tangent, refactored when GMRES
+        needed more than 10 iterations, cut the factorisations from 685 to 249 but cost 6955 GMRES
+        iterations (MUMPS's triangular solves, 11-17 ms each against 0.10 s a factorisation), 299 s
+        against 170 s, same r_b to 1e-10.
+        """
+        self.ksp.setOperators(self.K)
+        self.ksp.solve(self.G, self.a)
+        self.ksp.solve(self.g, self.b)
+        self.factorizations += 1
+        return self.ksp.getConvergedReason()
 
     #: Step control of solve_to: grow the log-V step by half after at most this many iterations,
     #: shrink it to 0.7 after more than ``step_shrink_above``.

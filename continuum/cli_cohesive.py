@@ -5,7 +5,7 @@ import sys
 
 from mpi4py import MPI
 
-from continuum.cohesive import DEFAULT_LEVEL, DEFAULT_SIGMA_MAX, OPENED, delaminate
+from continuum.cohesive import DEFAULT_GRADING, DEFAULT_LEVEL, DEFAULT_SIGMA_MAX, OPENED, delaminate
 
 
 def configure(parser):
@@ -24,6 +24,9 @@ def configure(parser):
                         help="pressure space: continuous (Taylor-Hood, default), dg0 or dg1")
     parser.add_argument("--h-min", type=float, default=None,
                         help="base cell size / r_i, overriding --level (paths on which nothing breaks)")
+    parser.add_argument("--grading", type=float, default=DEFAULT_GRADING,
+                        help="growth of the gel's cell size per unit distance from the fine base, "
+                             f"in (0, 1] (default {DEFAULT_GRADING})")
     parser.add_argument("--V-start", type=float, default=1e-2, help="first output volume (default 1e-2)")
     parser.add_argument("--per-decade", type=int, default=8, help="output volumes per decade (default 8)")
     parser.add_argument("--out", default=None, help="write the trajectory CSV here (atomic)")
@@ -55,7 +58,8 @@ def run(args):
     try:
         result = delaminate(args.M, args.V_max, args.sigma_max, args.nu, args.level, args.opened,
                             V_start=args.V_start, per_decade=args.per_decade,
-                            pressure=args.pressure, h_min=args.h_min, comm=comm,
+                            pressure=args.pressure, h_min=args.h_min, grading=args.grading,
+                            comm=comm,
                             progress=progress,
                             problem_out=problems if (args.save_fields or args.profile) else None)
     finally:

@@ -77,6 +77,12 @@ RELAX_VISCOSITY = 0.01
 # level 0, r_fine 30.5; 2026-12-15), same path to 1e-12.
 DEFAULT_FACTORIZATION = "ldlt"
 CELLS_PER_COHESIVE_LENGTH = 2.5
+# Growth of the gel's cell size per unit distance from the fine base (meshes.interface_msh).
+# Measured (M = 10, sigma_max = mu, level 0, to V = 1e3, mpirun -n 2, 2026-12-15; docs/benchmarks.md):
+# 0.5 against 0.25 has 42 % fewer cells (2769 against 4746), 233 s against 401 s, r_b within
+# 6.3e-3 along the path (about one base cell; the level study's l_c / 2.5 against l_c / 10 is
+# 5.4e-3), energy balance 2.4e-3 against 1.1e-3; 1.0 saves only 10 % more (211 s) at 7.0e-3.
+DEFAULT_GRADING = 0.5
 
 
 def fracture_energy(M):
@@ -218,6 +224,8 @@ class CohesiveBlister(Blister):
     h_min : float, optional
         Base cell size, overriding the level rule (for a path on which nothing breaks, where the
         process zone need not be resolved).
+    grading : float
+        Growth of the cell size per unit distance from the fine base, in (0, 1].
     factorization : {"lu", "ldlt"}
         MUMPS factorisation of the bordered tangent (symmetric: every term derives from one energy).
     """
@@ -228,7 +236,7 @@ class CohesiveBlister(Blister):
 
     def __init__(self, M, sigma_max=DEFAULT_SIGMA_MAX, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
                  opened="damage", beta=1.0, toughness=None,
-                 R_out_factor=50.0, pressure="continuous", h_min=None,
+                 R_out_factor=50.0, pressure="continuous", h_min=None, grading=DEFAULT_GRADING,
                  factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD):
         self.M = validate.positive("M", M)
         self.law = CubicLaw(fracture_energy(M), validate.positive("sigma_max", sigma_max), beta)
@@ -242,6 +250,9 @@ class CohesiveBlister(Blister):
         if h_min is None:
             h_min = min(H_LEVEL0, self.cohesive_length / CELLS_PER_COHESIVE_LENGTH) / 2.0**level
         self.h_min = validate.positive("h_min", h_min)
+        self.grading = validate.positive("grading", grading)
+        if self.grading > 1.0:
+            raise ValueError(f"grading must lie in (0, 1], got {grading!r}")
         self._toughness = toughness
         super().__init__(level=level, R_out=R_out_factor * self.r_fine, nu=nu, pressure=pressure,
                          factorization=factorization, comm=comm)
@@ -253,7 +264,7 @@ class CohesiveBlister(Blister):
 
     # -- Blister hooks --------------------------------------------------------------------------
     def _mesh_file(self, cells_per_quarter, geometry_order):
-        return interface_msh(self.h_min, self.r_fine, self.R_out)
+        return interface_msh(self.h_min, self.r_fine, self.R_out, grading=self.grading)
 
     def _clamped_boundaries(self):
         return ((AXIS, (0,)),)
@@ -556,6 +567,7 @@ class Delamination:
     opened: str
     r_fine: float
     h_min: float
+    grading: float
     cohesive_length: float
     dofs: int
     samples: list
@@ -605,7 +617,8 @@ class Delamination:
             "max_energy_balance_error": max(errors) if errors else 0.0,
             "r_b_energy_model": quasi_static_radius(last.V, self.M),
             "V_star_energy_model": onset_volume(self.M),
-            "cohesive_length": self.cohesive_length, "h_min": self.h_min, "r_fine": self.r_fine,
+            "cohesive_length": self.cohesive_length, "h_min": self.h_min, "grading": self.grading,
+            "r_fine": self.r_fine,
             "front_within_fine_mesh": bool(last.r_b + last.process_zone < self.r_fine),
             "dofs": self.dofs, "samples": len(self.samples), "seconds": self.seconds,
             "cpu_seconds": self.cpu_seconds, "mpi_ranks": self.mpi_ranks,
@@ -628,8 +641,8 @@ class Delamination:
 
 def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVEL, opened="damage",
                V_start=1e-2, per_decade=8, r_fine=None, toughness=None, max_step_ratio=1.25,
-               pressure="continuous", h_min=None, factorization=DEFAULT_FACTORIZATION,
-               comm=MPI.COMM_WORLD,
+               pressure="continuous", h_min=None, grading=DEFAULT_GRADING,
+               factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD,
                progress=None, problem_out=None):
     """Grow the biofilm from V_start to V_max on the cohesive interface; a :class:`Delamination`.
 
@@ -641,7 +654,7 @@ def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVE
         Final volume in units of r_i^3.
     sigma_max : float
         Interface strength in units of mu.
-    nu, level, opened, toughness, pressure, h_min, factorization
+    nu, level, opened, toughness, pressure, h_min, grading, factorization
         See :class:`CohesiveBlister`.
     V_start, per_decade : float, int
         First output volume and output volumes per decade.
@@ -665,10 +678,11 @@ def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVE
         r_fine = default_fine_radius(M, V_max, sigma_max, 0.5 if nu == 0.5 else nu)
     problem = CohesiveBlister(M, sigma_max, r_fine=r_fine, level=level, nu=nu, opened=opened,
                               toughness=toughness, pressure=pressure, h_min=h_min,
-                              factorization=factorization, comm=comm)
+                              grading=grading, factorization=factorization, comm=comm)
     samples = trajectory(problem, volume_path(V_max, V_start, per_decade), max_step_ratio, progress)
     result = Delamination(M=M, sigma_max=sigma_max, nu=problem.nu, level=problem.level,
                           opened=opened, r_fine=problem.r_fine, h_min=problem.h_min,
+                          grading=problem.grading,
                           cohesive_length=problem.cohesive_length, dofs=problem.dofs,
                           samples=samples, seconds=time.perf_counter() - t0, mpi_ranks=comm.size,
                           cpu_seconds=time.process_time() - cpu0)

@@ -39,6 +39,18 @@ def test_dissipation_is_gamma_times_the_delaminated_area(stiff_path):
     assert griffith < last.dissipated < ahead
 
 
+def test_default_mesh_grading_matches_the_finer_grading(stiff_path):
+    # The default mesh grows its cells twice as fast away from the base as grading 0.25; that
+    # shortcut must not move the path: r_b, U_e, p and h within 2e-3 (grading 1.0 misses p by 2.8e-3).
+    result, _ = stiff_path
+    finer = delaminate(10.0, 1.5, sigma_max=1.0, level=0, per_decade=6, grading=0.25)
+    assert result.dofs < 0.7 * finer.dofs
+    a, b = result.samples[-1], finer.samples[-1]
+    assert a.r_b > 1.2
+    for name in ("r_b", "U_e", "p", "h"):
+        assert getattr(a, name) == pytest.approx(getattr(b, name), rel=2e-3), name
+
+
 def test_before_onset_the_gel_tends_to_the_clamped_blister_as_sigma_grows():
     # r_b = r_i, so x = V. The intact interface has the compliance 1/K0 = 4 delta_c / (27 sigma_max)
     # ~ Gamma / sigma_max^2, which softens the gel near the tip: the stored energy lies below f(x) of
@@ -112,6 +124,8 @@ def test_bad_inputs_raise():
         CohesiveBlister(1.0, sigma_max=0.0)
     with pytest.raises(ValueError, match="opened must be one of"):
         CohesiveBlister(1.0, opened="sometimes")
+    with pytest.raises(ValueError, match="grading must lie in"):
+        CohesiveBlister(1.0, grading=1.5)
 
 
 @pytest.mark.parametrize("args, message", [
@@ -119,6 +133,7 @@ def test_bad_inputs_raise():
     (["--M", "1", "--sigma-max", "-2"], "sigma_max must be"),
     (["--M", "1", "--nu", "0.7"], "nu must be"),
     (["--M", "1", "--out", "traj.txt"], "--out must name a .csv"),
+    (["--M", "1", "--grading", "0"], "grading must be"),
 ])
 def test_cli_bad_input_exit_2(run_cli, tmp_path, args, message):
     code, out, err = run_cli("delaminate", *args, "--V-max", "0.1", "--json", cwd=tmp_path)
