@@ -200,6 +200,10 @@ class Blister:
     def _converged(self):
         """Called once per converged volume step (a history-dependent subclass updates it here)."""
 
+    def _accept_step(self, log_step):
+        """Whether solve_to keeps a converged step of ``log_step`` in ln V (False: halve it and redo)."""
+        return True
+
     # -- assembly -------------------------------------------------------------------------------
     def _assemble_vector(self, vec, form):
         with vec.localForm() as local:
@@ -395,6 +399,11 @@ class Blister:
                                    "history": exc.history})
                     if log:
                         log(f"cutback at V={V_next:.4g}: {exc}")
+                    log_step *= 0.5
+                    continue
+                if not self._accept_step(log_step if V0 > 0.0 else math.inf):
+                    self.restore(snap)
+                    events.append({"event": "refine", "from": V0, "to": V_next})
                     log_step *= 0.5
                     continue
                 total_iterations += iterations

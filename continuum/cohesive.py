@@ -233,6 +233,13 @@ class CohesiveBlister(Blister):
     # Points of the base that switch between loading and unloading make Newton's convergence
     # linear for a few iterations while the front moves; 25 lets a step finish instead of cutting back.
     max_newton_iterations = 25
+    #: A converged step whose energy gap grows by more than this fraction of the work is a jump.
+    #: Measured (level 0, grading 0.5, 2026-12-15): stable steps of the uniform M = 10 path to V = 30
+    #: open at most 6.7e-4 (and close up to 1.4e-3); the two jumps of random-Gamma seed 0 (M = 1)
+    #: open 6.5e-3 and 7.8e-2.
+    jump_tolerance = 3e-3
+    #: Steps (in ln V) down to which a step that opens such a gap is refined before it counts as a jump.
+    jump_min_step = 0.01
 
     def __init__(self, M, sigma_max=DEFAULT_SIGMA_MAX, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
                  opened="damage", beta=1.0, toughness=None,
@@ -259,7 +266,10 @@ class CohesiveBlister(Blister):
         self._forms["interface"] = dolfinx.fem.form(self._interface_energy)
         self._forms["dissipated"] = dolfinx.fem.form(self._dissipated)
         self.work = 0.0
-        self.energy_released = 0.0  # by snap-throughs crossed with relax_to
+        self.energy_released = 0.0  # by snap-throughs: crossed with relax_to or stepped over
+        self.jumps = []  # unstable jumps Newton stepped over (_accept_step)
+        self._last_dV = 0.0
+        self._gap = 0.0
         self._last_VP = (0.0, 0.0, None)  # (V, P, dP/dV) of the last step; the rest state is linear
 
     # -- Blister hooks --------------------------------------------------------------------------
@@ -319,6 +329,46 @@ class CohesiveBlister(Blister):
         lam = np.sqrt(np.maximum(uz, 0.0) ** 2 + (self.law.beta * ur) ** 2)
         np.maximum(self.kappa.x.array, lam, out=self.kappa.x.array)
         self._last_VP = (self.scalar("volume"), P, dP)
+        self._last_dV = dV
+
+    def energy_gap(self):
+        """W - released - (U_e + interface energy): the work not accounted for (mu r_i^3)."""
+        U_e, interface, _ = self.energies()
+        return self.work - self.energy_released - U_e - interface
+
+    def _accept_step(self, log_step):
+        # The work of a step is a quadrature of P(V) (Hermite, exact to O(dV^5) where P is smooth),
+        # so the energy gap W - released - (U_e + interface) of a stable step grows or shrinks only
+        # by its error. Where the front breaks through a tough patch P(V) turns sharply within the
+        # step and the quadrature misses up to 1.3 % of the work (tough edge, M = 10, a 25 % step):
+        # such a step is redone at half the size. A gap that persists down to steps of
+        # jump_min_step is not quadrature error but an unstable jump that Newton stepped over (its
+        # equilibrium found past the jump): the energy the quasi-static model cannot hold (kinetic,
+        # dissipated in the jump) is recorded as released. Inside relax_to (viscosity on) the
+        # crossing is accounted for by trajectory as a whole.
+        gap = self.energy_gap()
+        opened = gap - self._gap
+        if abs(opened) > self.jump_tolerance * self.work and float(self.viscosity.value) == 0.0:
+            if log_step > self.jump_min_step:
+                return False
+            if opened > 0.0:
+                self.energy_released += opened
+                self.jumps.append({"V": self.V, "dV": self._last_dV, "energy_released": opened,
+                                   "fraction_of_work": opened / self.work,
+                                   "r_b": self.front()[0]})
+                gap -= opened
+        self._gap = gap
+        return True
+
+    def snapshot(self):
+        return (super().snapshot(), self.kappa.x.array.copy(), self.work, self._last_VP, self._gap,
+                self.energy_released, len(self.jumps))
+
+    def restore(self, snap):
+        base, kappa, self.work, self._last_VP, self._gap, self.energy_released, jumps = snap
+        super().restore(base)
+        self.kappa.x.array[:] = kappa
+        del self.jumps[jumps:]
 
     def relax_to(self, V_target, viscosity=None, max_steps=200, tol=1e-4, max_stiffening=6):
         """Cross a snap-through: reach the equilibrium at V_target by damped pseudo-time steps.
@@ -518,15 +568,14 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
                 # Past the last converged volume by 1 % (the failed step may have shrunk to nothing).
                 V_jump = min(V_from * 1.01, float(V)) if V_to >= V_from else V_to
                 r_before, _ = problem.front()
-                U_e, interface, _ = problem.energies()
-                gap_before = problem.work - U_e - interface
+                gap_before = problem.energy_gap()
                 pseudo_steps = problem.relax_to(V_jump, max_steps=relax_steps)
                 problem._last_VP = (problem.scalar("volume"), float(problem.P.value), None)
                 problem._log_step = None  # the cutbacks shrank it to the failed step; start afresh
                 r_after, _ = problem.front()
-                U_e, interface, _ = problem.energies()
-                released = (problem.work - U_e - interface) - gap_before
+                released = problem.energy_gap() - gap_before
                 problem.energy_released += released
+                problem._gap = problem.energy_gap()
                 snaps.append({"V": V_jump, "r_b_before": r_before, "r_b_after": r_after,
                               "energy_released": released, "pseudo_steps": pseudo_steps})
         r_b, zone = problem.front()
@@ -574,6 +623,7 @@ class Delamination:
     seconds: float
     mpi_ranks: int
     cpu_seconds: float = 0.0
+    jumps: list = dataclasses.field(default_factory=list)
 
     @property
     def onset_bracket(self):
@@ -615,6 +665,7 @@ class Delamination:
             "V_star_bracket": self.onset_bracket,
             "energy_balance_error": last.energy_balance_error,
             "max_energy_balance_error": max(errors) if errors else 0.0,
+            "jumps_stepped_over": self.jumps, "energy_released": last.released,
             "r_b_energy_model": quasi_static_radius(last.V, self.M),
             "V_star_energy_model": onset_volume(self.M),
             "cohesive_length": self.cohesive_length, "h_min": self.h_min, "grading": self.grading,
@@ -685,7 +736,7 @@ def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVE
                           grading=problem.grading,
                           cohesive_length=problem.cohesive_length, dofs=problem.dofs,
                           samples=samples, seconds=time.perf_counter() - t0, mpi_ranks=comm.size,
-                          cpu_seconds=time.process_time() - cpu0)
+                          cpu_seconds=time.process_time() - cpu0, jumps=list(problem.jumps))
     if problem_out is not None:
         problem_out.append(problem)
     return result

@@ -7,9 +7,11 @@ here with continuum.cohesive, and reported whichever way they come out:
 1. **Hysteretic initiation.** A defect edge that is harder to open than the rest of the interface
    (toughness raised by a factor A within a distance ell of r = r_i) must be overcome at a larger
    volume; past it the front meets the ordinary interface with too much energy at hand, and under
-   volume control it can only jump (a snap-through, which Newton meets as a step that fails at any
-   size; :meth:`continuum.cohesive.CohesiveBlister.relax_to` crosses it). The study sweeps M and
-   records every jump of r_b and of the contact angle.
+   volume control it can only jump (a snap-through). Newton meets one either as a step that fails
+   at any size (:meth:`continuum.cohesive.CohesiveBlister.relax_to` crosses it) or as a step that
+   converges past the jump, which shows as work the gel and the interface do not hold (recorded as
+   a stepped-over jump with its released energy). The study sweeps M and records every jump of r_b
+   and of the contact angle.
 2. **Random adhesion.** Gamma(r) = Gamma_0 exp(s g(r) - s^2/2) with g a seeded, unit-variance
    Gaussian field of correlation length ell along r (a sum of random Fourier modes); the final
    contact angles of many realisations are tested for bimodality (Sarle's bimodality coefficient
@@ -64,7 +66,7 @@ class _OverBudget(Exception):
 
 
 def run(M, sigma, V_max, level, toughness, per_decade, r_fine=None, budget=None):
-    """A trajectory with snap-through crossing; (samples, snaps, seconds).
+    """A trajectory with snap-through crossing; (samples, snaps, stepped-over jumps, seconds).
 
     ``budget`` (seconds) stops a path at the first output volume past it, so one path that keeps
     cutting back cannot hold up the whole study; the stop is recorded like a failed crossing.
@@ -86,7 +88,7 @@ def run(M, sigma, V_max, level, toughness, per_decade, r_fine=None, budget=None)
         snaps.append({"stopped": str(exc), "V": problem.V})
     except _OverBudget:
         snaps.append({"stopped": f"wall-time budget of {budget:g} s", "V": problem.V})
-    return samples, snaps, time.perf_counter() - t0
+    return samples, snaps, problem.jumps, time.perf_counter() - t0
 
 
 def snap_throughs(snaps, threshold=0.01):
@@ -179,10 +181,10 @@ def main(argv=None):
             toughness = tough_edge(extra, args.ell) if extra != 1.0 else None
         else:
             toughness = random_toughness(extra, args.spread, args.random_ell)
-        samples, snaps, seconds = run(M, args.sigma_max, args.V_max, 0, toughness, args.per_decade,
+        samples, snaps, stepped, seconds = run(M, args.sigma_max, args.V_max, 0, toughness, args.per_decade,
                                       budget=args.path_budget)
         rec = {"kind": kind, "M": M, "samples": [s.as_dict() for s in samples], "snaps": snaps,
-               "snap_throughs": snap_throughs(snaps),
+               "snap_throughs": snap_throughs(snaps), "stepped_jumps": stepped,
                "max_energy_balance_error": max(s.energy_balance_error for s in samples),
                "seconds": seconds, "jumps": jumps(samples),
                "theta_final": samples[-1].theta_deg, "r_b_final": samples[-1].r_b,
@@ -192,7 +194,7 @@ def main(argv=None):
         print(f"[rank {comm.rank}] {kind} M={M:g} {extra}: r_b={rec['r_b_final']:.4g} "
               f"theta={rec['theta_final']:.3g} deg at V={rec['V_final']:.4g}, "
               f"{len(snaps)} crossing(s), {len(rec['snap_throughs'])} snap-through(s), "
-              f"{seconds:.0f} s", file=sys.stderr, flush=True)
+              f"{len(stepped)} jump(s) stepped over, {seconds:.0f} s", file=sys.stderr, flush=True)
     gathered = comm.gather(mine, root=0)
     if comm.rank != 0:
         return None
@@ -204,7 +206,7 @@ def main(argv=None):
         "seconds": time.perf_counter() - t0, "mpi_ranks": comm.size, "sigma_max": args.sigma_max,
         "V_max": args.V_max,
         "initiation": [{"M": r["M"], "A": r["A"], "snaps": r["snaps"], "jumps": r["jumps"],
-                        "snap_throughs": r["snap_throughs"],
+                        "snap_throughs": r["snap_throughs"], "stepped_jumps": r["stepped_jumps"],
                         "max_energy_balance_error": r["max_energy_balance_error"],
                         "r_b_final": r["r_b_final"], "theta_final": r["theta_final"],
                         "V_final": r["V_final"],
@@ -215,6 +217,9 @@ def main(argv=None):
                    "V_final": [r["V_final"] for r in random_runs],
                    "snaps": sum(len(r["snaps"]) for r in random_runs),
                    "snap_throughs": sum(len(r["snap_throughs"]) for r in random_runs),
+                   "stepped_jumps": [r["stepped_jumps"] for r in random_runs],
+                   "released_fraction": [r["samples"][-1]["released"] / r["samples"][-1]["work"]
+                                         for r in random_runs],
                    "stopped_early": [r["seed"] for r in random_runs
                                      if any("stopped" in s for s in r["snaps"])],
                    "max_energy_balance_error": [r["max_energy_balance_error"] for r in random_runs],
@@ -239,7 +244,8 @@ def main(argv=None):
     os.replace(tmp, os.path.join(args.out, "summary.json"))
     for r in summary["initiation"]:
         print(f"M={r['M']:g} A={r['A']:g}: crossings {len(r['snaps'])}, snap-throughs "
-              f"{len(r['snap_throughs'])}, jumps {len(r['jumps'])}, "
+              f"{len(r['snap_throughs'])}, jumps {len(r['jumps'])}, stepped over "
+              f"{len(r['stepped_jumps'])}, "
               f"r_b={r['r_b_final']:.3f} (model {r['r_b_energy_model']:.3f}), "
               f"theta={r['theta_final']:.2f} deg")
     rnd = summary["random"]

@@ -169,3 +169,23 @@ def test_comparison_study_quick_mode_trend(tmp_path):
     assert gap_high < 0.7 * gap_low
     for name in ("summary.json", "trajectories.csv", "cohesive_vs_energy_model.png"):
         assert (tmp_path / name).stat().st_size > 0
+
+
+def test_unstable_jump_is_detected_and_its_energy_released():
+    # Random toughness (seed 0 of the bifurcation study, M = 1): between V = 5.4 and 9.6 the front
+    # jumps and Newton converges past it; the work the gel and interface do not hold (~3 % of W)
+    # must be recorded as a jump, after which the balance closes again. The uniform path has none.
+    from studies.delamination_bifurcation import random_toughness
+
+    result = delaminate(1.0, 10.0, sigma_max=1.0, level=0, r_fine=8.420330154069285,
+                        toughness=random_toughness(0, 0.5, 0.3))
+    assert result.jumps, "no jump detected"
+    last = result.samples[-1]
+    assert last.released > 0.01 * last.work
+    assert sum(j["energy_released"] for j in result.jumps) == pytest.approx(last.released, rel=1e-12)
+    assert all(s.energy_balance_error < 2e-3 for s in result.samples)
+
+
+def test_stable_path_has_no_jumps(stiff_path):
+    result, _ = stiff_path
+    assert result.jumps == [] and result.samples[-1].released == 0.0
