@@ -77,6 +77,8 @@ RELAX_VISCOSITY = 0.01
 # level 0, r_fine 30.5; 2026-12-15), same path to 1e-12.
 DEFAULT_FACTORIZATION = "ldlt"
 CELLS_PER_COHESIVE_LENGTH = 2.5
+# Volume factors of the Newton steps that try to jump past a snap-through relax_to cannot cross.
+STEP_OVER_FACTORS = (1.05, 1.1, 1.25, 1.5, 2.0)
 # Growth of the gel's cell size per unit distance from the fine base (meshes.interface_msh).
 # Measured (M = 10, sigma_max = mu, level 0, to V = 1e3, mpirun -n 2, 2026-12-15; docs/benchmarks.md):
 # 0.5 against 0.25 has 42 % fewer cells (2769 against 4746), 233 s against 401 s, r_b within
@@ -548,8 +550,9 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
     steps as Newton needs (each at most ``max_step_ratio`` in V). ``progress`` is called with each
     sample. If ``snaps`` is a list, a step that still fails after ``snap_cutbacks`` cutbacks is
     treated as a snap-through: :meth:`CohesiveBlister.relax_to` (at most ``relax_steps``
-    pseudo-steps) crosses it to 1.01 times the last converged volume and a record (V, r_b before
-    and after, energy released) is appended; otherwise the ConvergenceError propagates.
+    pseudo-steps) crosses it to 1.01 times the last converged volume, or, if it cannot, a plain
+    Newton step jumps past it (:func:`_step_over`), and a record (V, r_b before and after, energy
+    released, how it was crossed) is appended; otherwise the ConvergenceError propagates.
     """
     from continuum.blister import ConvergenceError
 
@@ -569,7 +572,13 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
                 V_jump = min(V_from * 1.01, float(V)) if V_to >= V_from else V_to
                 r_before, _ = problem.front()
                 gap_before = problem.energy_gap()
-                pseudo_steps = problem.relax_to(V_jump, max_steps=relax_steps)
+                before = problem.snapshot()
+                try:
+                    pseudo_steps = problem.relax_to(V_jump, max_steps=relax_steps)
+                except ConvergenceError:
+                    problem.restore(before)
+                    V_jump = _step_over(problem, V_from, float(V))
+                    pseudo_steps = 0
                 problem._last_VP = (problem.scalar("volume"), float(problem.P.value), None)
                 problem._log_step = None  # the cutbacks shrank it to the failed step; start afresh
                 r_after, _ = problem.front()
@@ -577,7 +586,8 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
                 problem.energy_released += released
                 problem._gap = problem.energy_gap()
                 snaps.append({"V": V_jump, "r_b_before": r_before, "r_b_after": r_after,
-                              "energy_released": released, "pseudo_steps": pseudo_steps})
+                              "energy_released": released, "pseudo_steps": pseudo_steps,
+                              "crossed_by": "relax_to" if pseudo_steps else "step over"})
         r_b, zone = problem.front()
         U_e, interface, dissipated = problem.energies()
         sample = Sample(V=float(V), r_b=r_b, process_zone=zone, p=state.p, U_e=U_e,
@@ -588,6 +598,30 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
         if progress is not None:
             progress(sample)
     return samples
+
+
+def _step_over(problem, V_from, V_end, factors=STEP_OVER_FACTORS):
+    """Jump past a snap-through that relax_to could not cross: a plain Newton step from the last
+    converged state to ``factor`` V_from, for each factor until one converges; the volume reached.
+
+    Measured (random Gamma seed 8 of the bifurcation study, M = 1): with the steps refined towards
+    the limit point (1.595), relax_to found no equilibrium at 1.01 x 1.595 and the path stopped;
+    a 25 % step from before the limit point had landed on the branch past the jump.
+    """
+    from continuum.blister import ConvergenceError
+
+    for factor in factors:
+        for with_predictor in (True, False):
+            target = min(V_from * factor, V_end)
+            snap = problem.snapshot()
+            try:
+                problem.newton(target, predicted=problem.predict(target) if with_predictor else None,
+                               max_iterations=problem.max_newton_iterations)
+                return target
+            except ConvergenceError:
+                problem.restore(snap)
+    raise ConvergenceError(f"no equilibrium past V={V_from:.6g}: relax_to and steps over the jump "
+                           f"by {factors} failed", step=None)
 
 
 def default_fine_radius(M, V_max, sigma_max, nu=0.5):
