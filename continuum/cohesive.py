@@ -238,8 +238,9 @@ class CohesiveBlister(Blister):
     #: A converged step whose energy gap grows by more than this fraction of the work is a jump.
     #: Measured (level 0, grading 0.5, 2026-12-15): stable steps of the uniform M = 10 path to V = 30
     #: open at most 6.7e-4 (and close up to 1.4e-3); the two jumps of random-Gamma seed 0 (M = 1)
-    #: open 6.5e-3 and 7.8e-2.
-    jump_tolerance = 3e-3
+    #: open 6.5e-3 and 7.8e-2. With 3e-3 the sub-threshold steps of random seed 1 added up to an
+    #: energy-balance error of 1.02e-2; 2e-3 gives 6.7e-3 (same final r_b and angle).
+    jump_tolerance = 2e-3
     #: Steps (in ln V) down to which a step that opens such a gap is refined before it counts as a jump.
     jump_min_step = 0.01
 
