@@ -336,8 +336,7 @@ class CohesiveBlister(Blister):
 
     def energy_gap(self):
         """W - released - (U_e + interface energy): the work not accounted for (mu r_i^3)."""
-        U_e, interface, _ = self.energies()
-        return self.work - self.energy_released - U_e - interface
+        return self.work - self.energy_released - self.scalar("energy") - self.scalar("interface")
 
     def _accept_step(self, log_step):
         # The work of a step is a quadrature of P(V) (Hermite, exact to O(dV^5) where P is smooth),
@@ -585,7 +584,7 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
                 r_after, _ = problem.front()
                 released = problem.energy_gap() - gap_before
                 problem.energy_released += released
-                problem._gap = problem.energy_gap()
+                problem._gap = gap_before  # the gap with the crossing's release counted
                 snaps.append({"V": V_jump, "r_b_before": r_before, "r_b_after": r_after,
                               "energy_released": released, "pseudo_steps": pseudo_steps,
                               "crossed_by": "relax_to" if pseudo_steps else "step over"})
