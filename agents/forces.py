@@ -323,6 +323,46 @@ def lists_still_valid(cpos, cori, clen, gpos, mobile, ref_cpos, ref_cori, ref_cl
     return 2.0 * hmax < skin and hmax + dg < skin
 
 
+@nb.njit(cache=True)
+def _total(a):
+    """Sum in index order (an ``a.sum()`` inside a threaded kernel becomes a parallel reduction
+    whose order, hence last bits, depends on the thread count)."""
+    t = 0.0
+    for i in range(a.shape[0]):
+        t += a[i]
+    return t
+
+
+@nb.njit(cache=True, inline="always")
+def _gel_particle_rest(g, fx, fy, fz, gpos, bonded, anchor, gstart, gnbr, gk, grest, k_bond, k_wall,
+                       z_wall):
+    """Add the springs, the glass bond and the glass repulsion to the force (fx, fy, fz) that the
+    cells exert on gel particle g; returns the total and the spring and glass energies."""
+    x, y, z = gpos[g, 0], gpos[g, 1], gpos[g, 2]
+    es = 0.0
+    for s in range(gstart[g], gstart[g + 1]):
+        j = gnbr[s]
+        dx = gpos[j, 0] - x
+        dy = gpos[j, 1] - y
+        dz = gpos[j, 2] - z
+        dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+        stretch = dist - grest[s]
+        tension = gk[s] * stretch
+        fx += tension * dx / dist
+        fy += tension * dy / dist
+        fz += tension * dz / dist
+        es += 0.25 * gk[s] * stretch * stretch
+    ew = 0.0
+    if bonded[g]:
+        bx, by, bz, eb = gel_glass_bond(x, y, z, anchor[g, 0], anchor[g, 1], anchor[g, 2], k_bond)
+        fx += bx
+        fy += by
+        fz += bz
+        ew += eb
+    up, eu = gel_glass_repulsion(z, z_wall, k_wall)
+    return fx, fy, fz + up, es, ew + eu
+
+
 def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,
                     cc_start, cc_nbr, cc_mirror, cg_start, cg_nbr, gc_start, gc_nbr, gc_src, fc, mc, fg,
                     area, energies):
@@ -458,7 +498,6 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
     k_wall = kp[K_KWALL]
     for p in nb.prange(nmob):
         g = mobile[p]
-        xg = gpos[g]
         fx = 0.0
         fy = 0.0
         fz = 0.0
@@ -467,39 +506,148 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
             fx -= cg_force[r, 0]
             fy -= cg_force[r, 1]
             fz -= cg_force[r, 2]
-        es = 0.0
-        for s in range(gstart[g], gstart[g + 1]):
-            j = gnbr[s]
-            dx = gpos[j, 0] - xg[0]
-            dy = gpos[j, 1] - xg[1]
-            dz = gpos[j, 2] - xg[2]
-            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-            stretch = dist - grest[s]
-            tension = gk[s] * stretch
-            fx += tension * dx / dist
-            fy += tension * dy / dist
-            fz += tension * dz / dist
-            es += 0.25 * gk[s] * stretch * stretch
-        ew = 0.0
-        if bonded[g]:
-            bx, by, bz, eb = gel_glass_bond(xg[0], xg[1], xg[2], anchor[g, 0], anchor[g, 1],
-                                            anchor[g, 2], k_bond)
-            fx += bx
-            fy += by
-            fz += bz
-            ew += eb
-        up, eu = gel_glass_repulsion(xg[2], kp[K_ZWALL], k_wall)
+        fx, fy, fz, es, ew = _gel_particle_rest(g, fx, fy, fz, gpos, bonded, anchor, gstart, gnbr,
+                                                gk, grest, k_bond, k_wall, kp[K_ZWALL])
         fg[g, 0] = fx
         fg[g, 1] = fy
-        fg[g, 2] = fz + up
+        fg[g, 2] = fz
         e_spring[p] = es
-        e_wall[p] = ew + eu
+        e_wall[p] = ew
     if with_energy:
-        energies[0] = e_cc.sum()
-        energies[1] = e_cg.sum()
-        energies[2] = e_glass.sum()
-        energies[3] = e_spring.sum()
-        energies[4] = e_wall.sum()
+        energies[0] = _total(e_cc)
+        energies[1] = _total(e_cg)
+        energies[2] = _total(e_glass)
+        energies[3] = _total(e_spring)
+        energies[4] = _total(e_wall)
+
+
+@nb.njit(cache=True)
+def assemble_lists_serial(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest,
+                          kp, cc_start, cc_nbr, cc_mirror, cg_start, cg_nbr, gc_start, gc_nbr, gc_src,
+                          fc, mc, fg, area, energies):
+    """The serial kernel: :func:`_assemble_lists` (same arguments, the very same bits) with every
+    pair added straight to both bodies instead of through pair buffers.
+
+    Why the same bits: the cells are visited in ascending order, so cell j receives its pairs with
+    i < j first, in ascending i, and then those of its own row: in ascending order of the neighbour
+    index, which is the order in which the threaded kernel gathers them. Pairs out of range add the
+    same zeros. The buffers' writes and gathers cost 4 of the 9 ms of one evaluation at the
+    4226-cell state of a 13-generation run (2026-12-15 VM; ``benchmarks/agents_kernel.py``).
+    """
+    with_energy = energies.shape[0] > 0
+    n = cpos.shape[0]
+    R = kp[K_R]
+    d_core = kp[K_DCORE]
+    E0 = kp[K_E0]
+    Ec = kp[K_EC]
+    R_gel = kp[K_RGEL]
+    gamma = kp[K_GAMMA]
+    nmob = mobile.shape[0]
+    e_cc = np.zeros(n)
+    e_cg = np.zeros(n)
+    e_glass = np.zeros(n)
+    fc[:, :] = 0.0
+    mc[:, :] = 0.0
+    # the mobile particle (row of gc) of every cell-gel slot, -1 for particles that do not move
+    owner = -np.ones(cg_nbr.shape[0], dtype=np.int64)
+    for p in range(nmob):
+        for q in range(gc_start[p], gc_start[p + 1]):
+            owner[gc_src[q]] = p
+    from_cells = np.zeros((nmob, 3))
+    for i in range(n):
+        ci = cpos[i]
+        ni = cori[i]
+        li = clen[i]
+        for q in range(cc_start[i], cc_start[i + 1]):
+            j = cc_nbr[q]
+            if j < i:
+                continue
+            reach = 0.5 * (li + clen[j]) + 2.0 * R
+            dx = ci[0] - cpos[j, 0]
+            dy = ci[1] - cpos[j, 1]
+            dz = ci[2] - cpos[j, 2]
+            if dx * dx + dy * dy + dz * dz >= reach * reach:
+                fx = fy = fz = mx = my = mz = ux = uy = uz = energy = 0.0
+            else:
+                nj = cori[j]
+                fx, fy, fz, s, t, energy, delta = cell_cell_pair(ci, ni, li, cpos[j], nj, clen[j], R,
+                                                                 E0, Ec, d_core, with_energy)
+                mx, my, mz = moment_about_centre(s, ni[0], ni[1], ni[2], fx, fy, fz)
+                ux, uy, uz = moment_about_centre(t, nj[0], nj[1], nj[2], -fx, -fy, -fz)
+            fc[i, 0] += fx
+            fc[i, 1] += fy
+            fc[i, 2] += fz
+            mc[i, 0] += mx
+            mc[i, 1] += my
+            mc[i, 2] += mz
+            e_cc[i] += 0.5 * energy
+            fc[j, 0] -= fx
+            fc[j, 1] -= fy
+            fc[j, 2] -= fz
+            mc[j, 0] += ux
+            mc[j, 1] += uy
+            mc[j, 2] += uz
+            e_cc[j] += 0.5 * energy
+        fx = fc[i, 0]
+        fy = fc[i, 1]
+        fz = fc[i, 2]
+        mx = mc[i, 0]
+        my = mc[i, 1]
+        mz = mc[i, 2]
+        ecg = 0.0
+        for q in range(cg_start[i], cg_start[i + 1]):
+            g = cg_nbr[q]
+            p = owner[q]
+            reach = 0.5 * li + R + R_gel
+            dx = ci[0] - gpos[g, 0]
+            dy = ci[1] - gpos[g, 1]
+            dz = ci[2] - gpos[g, 2]
+            if dx * dx + dy * dy + dz * dz >= reach * reach:
+                if p >= 0:
+                    from_cells[p, 0] -= 0.0
+                    from_cells[p, 1] -= 0.0
+                    from_cells[p, 2] -= 0.0
+                continue
+            r = cell_gel_contact(ci, ni, li, gpos[g], R, R_gel, E0, Ec, d_core, gamma, with_energy)
+            if p >= 0:
+                from_cells[p, 0] -= r[0]
+                from_cells[p, 1] -= r[1]
+                from_cells[p, 2] -= r[2]
+            fx += r[0]
+            fy += r[1]
+            fz += r[2]
+            mx += r[3]
+            my += r[4]
+            mz += r[5]
+            ecg += r[6]
+        w = cell_glass_contact(ci, ni, li, R, E0, Ec, d_core, kp[K_SIGMA0])
+        fc[i, 0] = fx
+        fc[i, 1] = fy
+        fc[i, 2] = fz + w[0]
+        mc[i, 0] = mx + w[1]
+        mc[i, 1] = my + w[2]
+        mc[i, 2] = mz + w[3]
+        area[i] = w[5]
+        e_cg[i] = ecg
+        e_glass[i] = w[4]
+    e_spring = np.zeros(nmob)
+    e_wall = np.zeros(nmob)
+    for p in range(nmob):
+        g = mobile[p]
+        fx, fy, fz, es, ew = _gel_particle_rest(g, from_cells[p, 0], from_cells[p, 1],
+                                                from_cells[p, 2], gpos, bonded, anchor, gstart, gnbr,
+                                                gk, grest, kp[K_KBOND], kp[K_KWALL], kp[K_ZWALL])
+        fg[g, 0] = fx
+        fg[g, 1] = fy
+        fg[g, 2] = fz
+        e_spring[p] = es
+        e_wall[p] = ew
+    if with_energy:
+        energies[0] = _total(e_cc)
+        energies[1] = _total(e_cg)
+        energies[2] = _total(e_glass)
+        energies[3] = _total(e_spring)
+        energies[4] = _total(e_wall)
 
 
 # The same loops compiled twice: threads pay off only for large scenes (benchmarks/agents_parallel.py
@@ -516,7 +664,8 @@ def _named(func, name):
     return twin
 
 
-assemble_lists_serial = nb.njit(cache=True)(_named(_assemble_lists, "assemble_lists_serial"))
+assemble_lists_gather_serial = nb.njit(cache=True)(
+    _named(_assemble_lists, "assemble_lists_gather_serial"))
 assemble_lists_parallel = nb.njit(cache=True, parallel=True)(
     _named(_assemble_lists, "assemble_lists_parallel"))
 PARALLEL_ABOVE = 20000

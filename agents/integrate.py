@@ -18,8 +18,8 @@ import math
 import numba as nb
 import numpy as np
 
-from agents.forces import (K_R, K_RGEL, assemble, assemble_lists_serial, assemble_with_lists,
-                           build_lists, lists_still_valid, pack)
+from agents.forces import (K_R, K_RGEL, assemble, assemble_with_lists, build_lists, lists_still_valid,
+                           pack)
 from agents.forces import PARALLEL_ABOVE
 from agents.mobility import cell_velocities
 
@@ -60,38 +60,23 @@ def largest_motion(clen, R, vc, wc, vg):
 
 
 @nb.njit(cache=True)
-def packed_rate_kernel(y, clen, gwork, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp, mp, lists,
-                ref_cpos, ref_cori, ref_clen, ref_gmob, skin, f, vc, wc, vg, energies):
-    """Rate ``f = dy/dt`` of the packed state ``y = [pos, ori, mobile gel positions]`` in one call.
-
-    ``gwork`` holds every gel particle; its mobile rows are overwritten from ``y``. ``mp`` =
-    [R, eta_ambient, eta, normal_drag_ratio, gel_drag]. ``f`` = [v, omega x n, v_gel]; ``vc``,
-    ``wc``, ``vg`` receive the velocities. The neighbour lists are used as given if they are still
-    valid for y (:func:`agents.forces.lists_still_valid`); returns False without computing anything
-    if they are not (the caller rebuilds them and calls again).
-    """
-    n = clen.shape[0]
-    nmob = mobile.shape[0]
-    pos = np.empty((n, 3))
-    ori = np.empty((n, 3))
-    for i in range(n):
-        for d in range(3):
-            pos[i, d] = y[3 * i + d]
-            ori[i, d] = y[3 * n + 3 * i + d]
-    for p in range(nmob):
+def unpack_gel(y, mobile, gwork, n):
+    """Copy the mobile gel positions of the packed state ``y = [pos, ori, mobile gel positions]``
+    (n cells) into ``gwork``, which holds every gel particle."""
+    for p in range(mobile.shape[0]):
         g = mobile[p]
         for d in range(3):
             gwork[g, d] = y[6 * n + 3 * p + d]
-    if not lists_still_valid(pos, ori, clen, gwork, mobile, ref_cpos, ref_cori, ref_clen, ref_gmob,
-                             skin):
-        return False
-    fc = np.zeros((n, 3))
-    mc = np.zeros((n, 3))
-    fg = np.zeros_like(gwork)
-    area = np.zeros(n)
-    assemble_lists_serial(pos, ori, clen, gwork, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,
-                          lists[0], lists[1], lists[2], lists[3], lists[4], lists[5], lists[6],
-                          lists[7], fc, mc, fg, area, energies)
+
+
+@nb.njit(cache=True)
+def pack_rate(fc, mc, fg, area, clen, ori, mobile, mp, f, vc, wc, vg):
+    """Rate ``f = dy/dt = [v, omega x n, v_gel]`` of the packed state from the forces.
+
+    ``mp`` = [R, eta_ambient, eta, normal_drag_ratio, gel_drag]; ``vc``, ``wc``, ``vg`` receive the
+    velocities (:func:`agents.mobility.cell_velocities`; a gel particle moves at F / gel_drag).
+    """
+    n = clen.shape[0]
     cell_velocities(fc, mc, area, clen, mp[0], mp[1], mp[2], mp[3], vc, wc)
     for i in range(n):
         for d in range(3):
@@ -100,12 +85,11 @@ def packed_rate_kernel(y, clen, gwork, mobile, bonded, anchor, gstart, gnbr, gk,
         f[3 * n + 3 * i] = wc[i, 1] * oz - wc[i, 2] * oy
         f[3 * n + 3 * i + 1] = wc[i, 2] * ox - wc[i, 0] * oz
         f[3 * n + 3 * i + 2] = wc[i, 0] * oy - wc[i, 1] * ox
-    for p in range(nmob):
+    for p in range(mobile.shape[0]):
         g = mobile[p]
         for d in range(3):
             vg[p, d] = fg[g, d] / mp[4]
             f[6 * n + 3 * p + d] = vg[p, d]
-    return True
 
 
 class _Scene:
@@ -188,15 +172,16 @@ class Dynamics:
         self.list_builds += 1
 
     def packed_rate(self, y, clen, gwork, mobile, bonded):
-        """(f, (vc, wc, vg)) of the packed state y (see :func:`packed_rate_kernel`); ``gwork`` holds all
-        gel particles and has its mobile rows overwritten. Falls back to :meth:`velocities` for the
-        all-pairs or threaded kernels."""
+        """(f, (vc, wc, vg)) of the packed state ``y = [pos, ori, mobile gel positions]`` (see
+        :func:`pack_rate`); ``gwork`` holds all gel particles and has its mobile rows overwritten
+        from y. Neighbour lists are reused while :func:`agents.forces.lists_still_valid` holds.
+        Falls back to :meth:`velocities` for the all-pairs kernel."""
         n = clen.shape[0]
         nmob = mobile.shape[0]
         parallel = self.parallel
         if parallel is None:
             parallel = n + nmob > PARALLEL_ABOVE
-        if not self.use_lists or parallel:
+        if not self.use_lists:
             pos = y[:3 * n].reshape(n, 3)
             ori = y[3 * n:6 * n].reshape(n, 3)
             if nmob:
@@ -205,28 +190,30 @@ class Dynamics:
             vc, wc, vg = self.velocities(trial, gwork, mobile, bonded)
             return (np.concatenate([vc.ravel(), np.cross(wc, ori).ravel(), vg.ravel()]),
                     (vc, wc, vg))
-        p = self.params
         f = np.empty_like(y)
         vc = np.empty((n, 3))
         wc = np.empty((n, 3))
         vg = np.empty((nmob, 3))
+        pos = y[:3 * n].reshape(n, 3)
+        ori = y[3 * n:6 * n].reshape(n, 3)
         start, nbr, k, rest = self.csr
         ref = self._ref
-        if ref is None or ref[3].shape != mobile.shape or not np.array_equal(ref[3], mobile):
-            self._refresh_lists(y[:3 * n].reshape(n, 3), y[3 * n:6 * n].reshape(n, 3), clen, gwork,
-                                mobile)
+        # separate calls rather than one fused kernel: a cached Numba function that calls a
+        # threaded one crashes when it is loaded from the cache (numba 0.56)
+        unpack_gel(y, mobile, gwork, n)
+        if (ref is None or ref[3].shape != mobile.shape or not np.array_equal(ref[3], mobile)
+                or not lists_still_valid(pos, ori, clen, gwork, mobile, ref[0], ref[4], ref[1],
+                                         ref[2], self.skin)):
+            self._refresh_lists(pos, ori, clen, gwork, mobile)
             ref = self._ref
-        args = (clen, gwork, mobile, bonded, self.anchor, start, nbr, k, rest, self.kp, self._mp)
+        fc = np.empty((n, 3))
+        mc = np.empty((n, 3))
+        fg = np.empty_like(gwork)  # only the mobile rows are written and read
+        area = np.empty(n)
         energies = self.energies if self.track_energies else self._no_energies
-        if not packed_rate_kernel(y, *args, self._lists, ref[0], ref[4], ref[1], ref[2], self.skin,
-                                  f, vc, wc, vg, energies):
-            # gwork's mobile rows now hold y's gel positions
-            self._refresh_lists(y[:3 * n].reshape(n, 3), y[3 * n:6 * n].reshape(n, 3), clen, gwork,
-                                mobile)
-            ref = self._ref
-            ok = packed_rate_kernel(y, *args, self._lists, ref[0], ref[4], ref[1], ref[2], self.skin,
-                                    f, vc, wc, vg, energies)
-            assert ok
+        assemble_with_lists(pos, ori, clen, gwork, mobile, bonded, self.anchor, start, nbr, k, rest,
+                            self.kp, *self._lists, fc, mc, fg, area, energies, parallel=parallel)
+        pack_rate(fc, mc, fg, area, clen, ori, mobile, self._mp, f, vc, wc, vg)
         self.evaluations += 1
         return f, (vc, wc, vg)
 
