@@ -40,6 +40,9 @@ def configure(parser):
                         default=d.gel_freeze_distance,
                         help="gel particles farther than this from every cell stay frozen (um; "
                              f"<= 0: never freeze; default {d.gel_freeze_distance:g})")
+    parser.add_argument("--threads", type=float, default=None,
+                        help="threads of the force kernel (default: NUMBA_NUM_THREADS, all cores); "
+                             "1 on a machine shared with other jobs; any count gives the same bits")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -52,6 +55,18 @@ def _params(args):
     return AgentParams(**values).validate()
 
 
+def set_threads(threads):
+    """Numba threads for the force kernels (1: serial); ValueError outside 1..NUMBA_NUM_THREADS."""
+    import numba
+
+    most = numba.config.NUMBA_NUM_THREADS
+    threads = validate.integer("threads", threads, minimum=1)
+    if threads > most:
+        raise ValueError(f"threads must be <= {most} (NUMBA_NUM_THREADS), got {threads}")
+    numba.set_num_threads(threads)
+    return threads
+
+
 def run(args):
     """Validate everything first, then run (or resume) and return the summary dict."""
     from agents.simulation import Simulation
@@ -59,6 +74,8 @@ def run(args):
     generations = validate.integer("generations", args.generations, minimum=0)
     seed = validate.integer("seed", args.seed, minimum=0)
     every = validate.integer("checkpoint-every", args.checkpoint_every, minimum=1)
+    if args.threads is not None:
+        set_threads(args.threads)
     if args.resume:
         if not args.out:
             raise ValueError("--resume needs --out DIR")

@@ -134,9 +134,10 @@ def cell_cell_pair(ci, ni, li, cj, nj, lj, R, E0, Ec, d_core, with_energy=True):
         blen = math.sqrt(bx * bx + by * by + bz * bz)
         if blen > 0.0:
             dx, dy, dz, dist = bx, by, bz, blen
-    fx = mag * dx / dist
-    fy = mag * dy / dist
-    fz = mag * dz / dist
+    scale = mag / dist  # one division instead of three
+    fx = scale * dx
+    fy = scale * dy
+    fz = scale * dz
     energy = hertz_two_layer_energy(delta, R, E0, Ec, d_core) if with_energy else 0.0
     return fx, fy, fz, s, t, energy, delta
 
@@ -187,9 +188,10 @@ def cell_gel_contact(ci, ni, li, xk, R, R_gel, E0, Ec, d_core, gamma, with_energ
     R_eq = equivalent_radius(R, R_gel)
     mag = (hertz_two_layer_force(delta, R_eq, E0, Ec, d_core)
            - cell_gel_adhesion_force(delta, R_eq, gamma))
-    fx = mag * dx / dist
-    fy = mag * dy / dist
-    fz = mag * dz / dist
+    scale = mag / dist  # one division instead of three
+    fx = scale * dx
+    fy = scale * dy
+    fz = scale * dz
     mx, my, mz = moment_about_centre(s, ni[0], ni[1], ni[2], fx, fy, fz)
     energy = 0.0
     if with_energy:

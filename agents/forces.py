@@ -43,6 +43,32 @@ def pack(params, k_spring):
     return kp
 
 
+def _named(func, name):
+    # A distinct qualified name gives each compiled variant its own entry in numba's on-disk cache
+    # (the cache is keyed by the Python function's name, not by the compilation flags).
+    code = func.__code__.replace(co_name=name)
+    if hasattr(code, "co_qualname"):
+        code = code.replace(co_qualname=name)
+    twin = types.FunctionType(code, func.__globals__, name, func.__defaults__, func.__closure__)
+    twin.__qualname__ = name
+    twin.__doc__ = func.__doc__
+    return twin
+
+
+# Threads pay off on an idle machine from a few hundred bodies on (benchmarks/agents_scaling.py,
+# 2026-12-15, 2 cores: 1000 cells 2.81 -> 1.97 ms per step, 10^4 cells 23.1 -> 18.7 ms; a resumed
+# 13-generation run at 4226 cells, 400 steps: 17.3-20.0 s -> 13.1-13.3 s, the same bits), but
+# stall when another job holds a core (53 ms against 4.4 ms at 4458 cells, 2026-12-12): use one
+# thread (`biofilm agents --threads 1`, numba.set_num_threads(1)) on a shared machine.
+PARALLEL_ABOVE = 1000
+
+
+def use_threads(n_bodies):
+    """Whether a scene of ``n_bodies`` cells plus mobile gel particles gets the threaded kernel:
+    above ``PARALLEL_ABOVE`` and with more than one Numba thread."""
+    return n_bodies > PARALLEL_ABOVE and nb.get_num_threads() > 1
+
+
 @nb.njit(cache=True)
 def grid_for(cpos, clen, R, R_gel, has_gel):
     """Origin, bin size and shape of a grid over the cells whose bins exceed the contact range:
@@ -136,48 +162,26 @@ def _neighbour_bin_span(bi, bj, bk, a, shape, start):
     return start[b], start[b + 1]
 
 
-@nb.njit(cache=True)
-def build_lists(cpos, cori, clen, gpos, mobile, R, R_gel, skin, use_lists):
-    """Neighbour (Verlet) lists in CSR form, each row sorted ascending.
-
-    ``cc``: for each cell the cells j != i (``cc_mirror``: the slot of the reverse pair) whose
-    centre lines are closer than ``2R + skin``; ``cg``: for each cell the gel particles (all of
-    them, mobile or not) closer than ``R + R_gel + skin`` to its centre line; ``gc``: for each
-    mobile particle (index into ``mobile``) the cells that list it in ``cg``. ``use_lists=False``
-    lists all pairs (the O(N^2) reference). The kernel still applies the exact contact test, so the
-    lists only have to be a superset of the pairs in contact, and because the rows are sorted the
-    summation order - hence every bit of the forces - does not depend on when (or with which skin)
-    the lists were built.
-
-    Why segment distances rather than centre distances (``(l_i + l_j)/2 + 2R + skin``, the bins'
-    test): in a dense colony only 40 % of the pairs within the centre-distance range have centre
-    lines closer than ``2R + skin`` (6662 of 16913 pairs at 1024 cells), and every listed pair costs
-    a closest-point computation at every force evaluation; the segment test costs one per build.
-    """
+def _candidates(cpos, cori, clen, gpos, R, R_gel, skin, use_lists, cap_cc, cap_cg):
+    """For every cell i, the cells j > i and the gel particles within range (see
+    :func:`build_lists`), into fixed-capacity rows: ``cc_count[i]`` cells in ``cc_buf[i, :]``,
+    ``cg_count[i]`` particles in ``cg_buf[i, :]``. A count above the capacity means the row was cut
+    (the caller retries with a larger one). Rows are independent: compiled threaded as well."""
     n = cpos.shape[0]
     m = gpos.shape[0]
-    nmob = mobile.shape[0]
-    cc_start = np.zeros(n + 1, dtype=np.int64)
-    cg_start = np.zeros(n + 1, dtype=np.int64)
-    if n == 0:
-        return (cc_start, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), cg_start,
-                np.zeros(0, dtype=np.int64), np.zeros(nmob + 1, dtype=np.int64),
-                np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
     origin, h, shape = grid_for(cpos, clen, R, R_gel, False)
     h += skin
     cstart, corder = build_cell_list(cpos, origin, h, shape)
     g_origin, g_h, g_shape = grid_for(cpos, clen, R, R_gel, True)
     g_h += skin
     gstart_bins, gorder = build_cell_list(gpos, g_origin, g_h, g_shape)
-    # One pass (growable buffers instead of a counting sweep and a filling sweep), and each cell
-    # pair tested once (j > i), then mirrored: the list build cost half as much.
-    up_i = np.empty(16 * n, dtype=np.int64)
-    up_j = np.empty(16 * n, dtype=np.int64)
-    n_up = 0
-    cg_nbr = np.empty(8 * n, dtype=np.int64)
-    n_cg = 0
-    for i in range(n):
+    cc_count = np.zeros(n, dtype=np.int64)
+    cc_buf = np.empty((n, cap_cc), dtype=np.int64)
+    cg_count = np.zeros(n, dtype=np.int64)
+    cg_buf = np.empty((n, cap_cg), dtype=np.int64)
+    for i in nb.prange(n):
         li = clen[i]
+        c = 0
         bi, bj, bk = bin_coords(cpos[i, 0], cpos[i, 1], cpos[i, 2], origin, h)
         for a in range(27 if use_lists else 1):
             if use_lists:
@@ -197,12 +201,11 @@ def build_lists(cpos, cori, clen, gpos, mobile, R, R_gel, skin, use_lists):
                         continue
                     if _segment_gap2(cpos, cori, clen, i, j) >= (2.0 * R + skin) ** 2:
                         continue
-                if n_up == up_i.shape[0]:
-                    up_i = _grown(up_i)
-                    up_j = _grown(up_j)
-                up_i[n_up] = i
-                up_j[n_up] = j
-                n_up += 1
+                if c < cap_cc:
+                    cc_buf[i, c] = j
+                c += 1
+        cc_count[i] = c
+        c = 0
         bi, bj, bk = bin_coords(cpos[i, 0], cpos[i, 1], cpos[i, 2], g_origin, g_h)
         for a in range((27 if use_lists else 1) if m > 0 else 0):
             if use_lists:
@@ -221,12 +224,35 @@ def build_lists(cpos, cori, clen, gpos, mobile, R, R_gel, skin, use_lists):
                     if (_point_gap2(gpos[g, 0], gpos[g, 1], gpos[g, 2], cpos, cori, clen, i)
                             >= (R + R_gel + skin) ** 2):
                         continue
-                if n_cg == cg_nbr.shape[0]:
-                    cg_nbr = _grown(cg_nbr)
-                cg_nbr[n_cg] = g
-                n_cg += 1
-        cg_start[i + 1] = n_cg
-    cg_nbr = cg_nbr[:n_cg].copy()
+                if c < cap_cg:
+                    cg_buf[i, c] = g
+                c += 1
+        cg_count[i] = c
+    return cc_count, cc_buf, cg_count, cg_buf
+
+
+@nb.njit(cache=True)
+def _lists_from_candidates(m, mobile, cc_count, cc_buf, cg_count, cg_buf):
+    """The CSR lists of :func:`build_lists` from the rows of :func:`_candidates`."""
+    n = cc_count.shape[0]
+    nmob = mobile.shape[0]
+    cc_start = np.zeros(n + 1, dtype=np.int64)
+    cg_start = np.zeros(n + 1, dtype=np.int64)
+    n_up = 0
+    for i in range(n):
+        n_up += cc_count[i]
+        cg_start[i + 1] = cg_start[i] + cg_count[i]
+    up_i = np.empty(n_up, dtype=np.int64)
+    up_j = np.empty(n_up, dtype=np.int64)
+    cg_nbr = np.empty(cg_start[n], dtype=np.int64)
+    k = 0
+    for i in range(n):
+        for c in range(cc_count[i]):
+            up_i[k] = i
+            up_j[k] = cc_buf[i, c]
+            k += 1
+        for c in range(cg_count[i]):
+            cg_nbr[cg_start[i] + c] = cg_buf[i, c]
     # the symmetric cell-cell list from the pairs i < j
     for p in range(n_up):
         cc_start[up_i[p] + 1] += 1
@@ -283,36 +309,86 @@ def build_lists(cpos, cori, clen, gpos, mobile, R, R_gel, skin, use_lists):
     return cc_start, cc_nbr, cc_mirror, cg_start, cg_nbr, gc_start, gc_nbr, gc_src
 
 
-@nb.njit(cache=True)
-def lists_still_valid(cpos, cori, clen, gpos, mobile, ref_cpos, ref_cori, ref_clen, ref_gmob, skin):
-    """True if lists built at (ref_cpos, ref_cori, ref_clen, ref_gmob = gpos[mobile]) with ``skin``
-    still contain every pair in contact.
 
-    Every point of a cell's centre line is now within ``h_i = |dc| + (l/2) |dn| + |n| dl/2`` of a
-    point of its centre line at the build (dc, dn, dl: change of centre, orientation and length; lengths
-    only grow between builds, a division forces a rebuild), and a particle within ``|dg|``. A pair
-    absent from the lists was at least ``range + skin`` apart, so it is still out of contact while
-    ``2 max h < skin`` (cell pairs) and ``max h + max |dg| < skin`` (cell-gel).
+
+_candidates_serial = nb.njit(cache=True)(_named(_candidates, "candidates_serial"))
+_candidates_threaded = nb.njit(cache=True, parallel=True)(_named(_candidates, "candidates_threaded"))
+# row capacities of the first attempt (a dense colony lists ~7 cells j > i and ~2.4 particles per
+# cell; a cut row is retried with the largest count)
+LIST_CAPACITY = (32, 64)
+
+
+def build_lists(cpos, cori, clen, gpos, mobile, R, R_gel, skin, use_lists, parallel=None):
+    """Neighbour (Verlet) lists in CSR form, each row sorted ascending.
+
+    ``cc``: for each cell the cells j != i (``cc_mirror``: the slot of the reverse pair) whose
+    centre lines are closer than ``2R + skin``; ``cg``: for each cell the gel particles (all of
+    them, mobile or not) closer than ``R + R_gel + skin`` to its centre line; ``gc``: for each
+    mobile particle (index into ``mobile``) the cells that list it in ``cg``. ``use_lists=False``
+    lists all pairs (the O(N^2) reference). The kernel still applies the exact contact test, so the
+    lists only have to be a superset of the pairs in contact, and because the rows are sorted the
+    summation order - hence every bit of the forces - does not depend on when (or with which skin)
+    the lists were built.
+
+    Why segment distances rather than centre distances (``(l_i + l_j)/2 + 2R + skin``, the bins'
+    test): in a dense colony only 40 % of the pairs within the centre-distance range have centre
+    lines closer than ``2R + skin`` (6662 of 16913 pairs at 1024 cells), and every listed pair costs
+    a closest-point computation at every force evaluation; the segment test costs one per build.
     """
     n = cpos.shape[0]
-    if ref_cpos.shape[0] != n or ref_gmob.shape[0] != mobile.shape[0]:
+    if use_lists:
+        cap_cc, cap_cg = LIST_CAPACITY
+    else:
+        cap_cc, cap_cg = max(n, 1), max(gpos.shape[0], 1)
+    if parallel is None:
+        parallel = use_threads(n)
+    search = _candidates_threaded if parallel else _candidates_serial
+    if n == 0:
+        empty = np.zeros(0, dtype=np.int64)
+        return _lists_from_candidates(gpos.shape[0], mobile, empty, np.empty((0, 1), dtype=np.int64),
+                                      empty, np.empty((0, 1), dtype=np.int64))
+    while True:
+        rows = search(cpos, cori, clen, gpos, R, R_gel, skin, use_lists, cap_cc, cap_cg)
+        top_cc = int(rows[0].max()) if n else 0
+        top_cg = int(rows[2].max()) if n else 0
+        if top_cc <= cap_cc and top_cg <= cap_cg:
+            return _lists_from_candidates(gpos.shape[0], mobile, *rows)
+        cap_cc, cap_cg = max(cap_cc, top_cc), max(cap_cg, top_cg)
+
+
+@nb.njit(cache=True, inline="always")
+def _moved_bound(i, cpos, cori, clen, ref_cpos, ref_cori, ref_clen):
+    """Bound ``|dc| + (l/2) |dn| + |n| |dl| / 2`` on how far any point of the centre line of cell i
+    is from its centre line at the reference state (see :func:`lists_still_valid`)."""
+    dx = cpos[i, 0] - ref_cpos[i, 0]
+    dy = cpos[i, 1] - ref_cpos[i, 1]
+    dz = cpos[i, 2] - ref_cpos[i, 2]
+    ex = cori[i, 0] - ref_cori[i, 0]
+    ey = cori[i, 1] - ref_cori[i, 1]
+    ez = cori[i, 2] - ref_cori[i, 2]
+    dl = clen[i] - ref_clen[i]
+    # |n| (not renormalised inside a stage) scales the length term of the bound
+    stretch = max(1.0, math.sqrt(cori[i, 0] ** 2 + cori[i, 1] ** 2 + cori[i, 2] ** 2),
+                  math.sqrt(ref_cori[i, 0] ** 2 + ref_cori[i, 1] ** 2 + ref_cori[i, 2] ** 2))
+    return (math.sqrt(dx * dx + dy * dy + dz * dz)
+            + 0.5 * max(clen[i], ref_clen[i]) * math.sqrt(ex * ex + ey * ey + ez * ez)
+            + 0.5 * abs(dl) * stretch)
+
+
+@nb.njit(cache=True)
+def lists_still_valid_with_slack(cpos, cori, clen, gpos, mobile, ref_cpos, ref_cori, ref_clen,
+                                 ref_gmob, ref_slack, skin):
+    """:func:`lists_still_valid` for lists whose cell i was already ``ref_slack[i]`` away from the
+    state they were built for when its reference state was taken (a daughter: see
+    :func:`lists_after_division`); the bound of cell i is ``ref_slack[i] + h_i``."""
+    n = cpos.shape[0]
+    if (ref_cpos.shape[0] != n or ref_slack.shape[0] != n
+            or ref_gmob.shape[0] != mobile.shape[0]):
         return False
     hmax = 0.0
     for i in range(n):
-        dx = cpos[i, 0] - ref_cpos[i, 0]
-        dy = cpos[i, 1] - ref_cpos[i, 1]
-        dz = cpos[i, 2] - ref_cpos[i, 2]
-        ex = cori[i, 0] - ref_cori[i, 0]
-        ey = cori[i, 1] - ref_cori[i, 1]
-        ez = cori[i, 2] - ref_cori[i, 2]
-        dl = clen[i] - ref_clen[i]
-        # |n| (not renormalised inside a stage) scales the length term of the bound
-        stretch = max(1.0, math.sqrt(cori[i, 0] ** 2 + cori[i, 1] ** 2 + cori[i, 2] ** 2),
-                      math.sqrt(ref_cori[i, 0] ** 2 + ref_cori[i, 1] ** 2 + ref_cori[i, 2] ** 2))
-        h = (math.sqrt(dx * dx + dy * dy + dz * dz)
-             + 0.5 * max(clen[i], ref_clen[i]) * math.sqrt(ex * ex + ey * ey + ez * ez)
-             + 0.5 * abs(dl) * stretch)
-        hmax = max(hmax, h)
+        hmax = max(hmax, ref_slack[i] + _moved_bound(i, cpos, cori, clen, ref_cpos, ref_cori,
+                                                     ref_clen))
     dg = 0.0
     for p in range(mobile.shape[0]):
         g = mobile[p]
@@ -321,6 +397,118 @@ def lists_still_valid(cpos, cori, clen, gpos, mobile, ref_cpos, ref_cori, ref_cl
         dz = gpos[g, 2] - ref_gmob[p, 2]
         dg = max(dg, math.sqrt(dx * dx + dy * dy + dz * dz))
     return 2.0 * hmax < skin and hmax + dg < skin
+
+
+@nb.njit(cache=True)
+def lists_still_valid(cpos, cori, clen, gpos, mobile, ref_cpos, ref_cori, ref_clen, ref_gmob, skin):
+    """True if lists built at (ref_cpos, ref_cori, ref_clen, ref_gmob = gpos[mobile]) with ``skin``
+    still contain every pair in contact.
+
+    Every point of a cell's centre line is now within ``h_i = |dc| + (l/2) |dn| + |n| dl/2`` of a
+    point of its centre line at the build (dc, dn, dl: change of centre, orientation and length),
+    and a particle within ``|dg|``. A pair absent from the lists was at least ``range + skin``
+    apart, so it is still out of contact while ``2 max h < skin`` (cell pairs) and
+    ``max h + max |dg| < skin`` (cell-gel).
+    """
+    return lists_still_valid_with_slack(cpos, cori, clen, gpos, mobile, ref_cpos, ref_cori,
+                                        ref_clen, ref_gmob, np.zeros(cpos.shape[0]), skin)
+
+
+@nb.njit(cache=True)
+def lists_after_division(m, mobile, cc_start, cc_nbr, cg_start, cg_nbr, which, old_pos, old_ori,
+                         old_len, new_pos, new_ori, new_len, ref_cpos, ref_cori, ref_clen,
+                         ref_slack):
+    """Neighbour lists and reference state after the cells ``which`` divided, from the lists
+    before, without a spatial search.
+
+    A division (:func:`agents.growth.divide`) keeps daughter 1 in the mother's row and appends
+    daughter 2. Both lie (up to their orientation kick) inside the mother's envelope, so the
+    mother's rows hold every body near them: a daughter's rows are the mother's (with each mother
+    in them replaced by both daughters) plus her sister. Her reference state is her own state now,
+    with the slack ``ref_slack = h_mother + e``: h_mother (slack included) bounds how far the
+    mother's centre line is from the one the lists were built for, and e, the larger distance of
+    the daughter's two ends from the mother's centre line, how far the daughter's is from the
+    mother's (distance to a segment is convex, so the ends bound it). Validity is then
+    :func:`lists_still_valid_with_slack` (each daughter has used ``slack`` of the skin already).
+
+    Returns the eight list arrays of :func:`build_lists` and (ref_cpos, ref_cori, ref_clen,
+    ref_slack) for the new cells.
+    """
+    n_old = old_pos.shape[0]
+    n_new = new_pos.shape[0]
+    origin = np.arange(n_new)
+    twin = -np.ones(n_old, dtype=np.int64)
+    for k in range(which.shape[0]):
+        origin[n_old + k] = which[k]
+        twin[which[k]] = n_old + k
+    cc_count = np.zeros(n_new, dtype=np.int64)
+    cap = 1
+    for a in range(n_new):
+        o = origin[a]
+        c = 0
+        for q in range(cc_start[o], cc_start[o + 1]):
+            j = cc_nbr[q]
+            if j > a:
+                c += 1
+            if twin[j] > a:
+                c += 1
+        if a < n_old and twin[a] >= 0:
+            c += 1  # the sister, appended after every old cell
+        cc_count[a] = c
+        cap = max(cap, c)
+    cc_buf = np.empty((n_new, cap), dtype=np.int64)
+    cg_count = np.zeros(n_new, dtype=np.int64)
+    cap_g = 1
+    for a in range(n_new):
+        o = origin[a]
+        cg_count[a] = cg_start[o + 1] - cg_start[o]
+        cap_g = max(cap_g, cg_count[a])
+    cg_buf = np.empty((n_new, cap_g), dtype=np.int64)
+    for a in range(n_new):
+        o = origin[a]
+        c = 0
+        for q in range(cc_start[o], cc_start[o + 1]):
+            j = cc_nbr[q]
+            if j > a:
+                cc_buf[a, c] = j
+                c += 1
+            if twin[j] > a:
+                cc_buf[a, c] = twin[j]
+                c += 1
+        if a < n_old and twin[a] >= 0:
+            cc_buf[a, c] = twin[a]
+        for c in range(cg_count[a]):
+            cg_buf[a, c] = cg_nbr[cg_start[o] + c]
+    lists = _lists_from_candidates(m, mobile, cc_count, cc_buf, cg_count, cg_buf)
+    # reference state: unchanged for the cells that did not divide, the daughters' own for them
+    r_pos = np.empty((n_new, 3))
+    r_ori = np.empty((n_new, 3))
+    r_len = np.empty(n_new)
+    r_slack = np.empty(n_new)
+    for a in range(n_old):
+        for d in range(3):
+            r_pos[a, d] = ref_cpos[a, d]
+            r_ori[a, d] = ref_cori[a, d]
+        r_len[a] = ref_clen[a]
+        r_slack[a] = ref_slack[a]
+    for k in range(which.shape[0]):
+        mother = which[k]
+        h = ref_slack[mother] + _moved_bound(mother, old_pos, old_ori, old_len, ref_cpos, ref_cori,
+                                             ref_clen)
+        for a in (mother, n_old + k):
+            e = 0.0
+            for sign in (-1.0, 1.0):
+                px = new_pos[a, 0] + sign * 0.5 * new_len[a] * new_ori[a, 0]
+                py = new_pos[a, 1] + sign * 0.5 * new_len[a] * new_ori[a, 1]
+                pz = new_pos[a, 2] + sign * 0.5 * new_len[a] * new_ori[a, 2]
+                e = max(e, math.sqrt(_point_gap2(px, py, pz, old_pos, old_ori, old_len, mother)))
+            for d in range(3):
+                r_pos[a, d] = new_pos[a, d]
+                r_ori[a, d] = new_ori[a, d]
+            r_len[a] = new_len[a]
+            # the end points carry rounding errors of order 1e-16 um
+            r_slack[a] = h + e + 1e-9
+    return lists, r_pos, r_ori, r_len, r_slack
 
 
 @nb.njit(cache=True)
@@ -347,10 +535,10 @@ def _gel_particle_rest(g, fx, fy, fz, gpos, bonded, anchor, gstart, gnbr, gk, gr
         dz = gpos[j, 2] - z
         dist = math.sqrt(dx * dx + dy * dy + dz * dz)
         stretch = dist - grest[s]
-        tension = gk[s] * stretch
-        fx += tension * dx / dist
-        fy += tension * dy / dist
-        fz += tension * dz / dist
+        scale = gk[s] * stretch / dist
+        fx += scale * dx
+        fy += scale * dy
+        fz += scale * dz
         es += 0.25 * gk[s] * stretch * stretch
     ew = 0.0
     if bonded[g]:
@@ -388,9 +576,11 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
     Ec = kp[K_EC]
     R_gel = kp[K_RGEL]
     gamma = kp[K_GAMMA]
-    e_cc = np.zeros(n)
-    e_cg = np.zeros(n)
-    e_glass = np.zeros(n)
+    # empty, not zeros: every row is written, and a zeros() in a threaded kernel is one more
+    # parallel region
+    e_cc = np.empty(n)
+    e_cg = np.empty(n)
+    e_glass = np.empty(n)
     # each cell-cell pair once (i < j, in i's row): force on i, moments on i and j, energy; a pair
     # out of range stores zeros. Then every row gathers its pairs in ascending j, so each iteration
     # of either loop writes only its own slots (bits independent of the thread count).
@@ -492,8 +682,8 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
         e_cg[i] = ecg
         e_glass[i] = w[4]
     nmob = mobile.shape[0]
-    e_spring = np.zeros(nmob)
-    e_wall = np.zeros(nmob)
+    e_spring = np.empty(nmob)
+    e_wall = np.empty(nmob)
     k_bond = kp[K_KBOND]
     k_wall = kp[K_KWALL]
     for p in nb.prange(nmob):
@@ -650,32 +840,17 @@ def assemble_lists_serial(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart
         energies[4] = _total(e_wall)
 
 
-# The same loops compiled twice: threads pay off only for large scenes (benchmarks/agents_parallel.py
-# measures the crossover), and on a loaded machine a parallel region costs milliseconds.
-def _named(func, name):
-    # A distinct qualified name gives each compiled variant its own entry in numba's on-disk cache
-    # (the cache is keyed by the Python function's name, not by the compilation flags).
-    code = func.__code__.replace(co_name=name)
-    if hasattr(code, "co_qualname"):
-        code = code.replace(co_qualname=name)
-    twin = types.FunctionType(code, func.__globals__, name, func.__defaults__, func.__closure__)
-    twin.__qualname__ = name
-    twin.__doc__ = func.__doc__
-    return twin
-
-
+# The gather loops compiled twice: threaded (runs) and serial (the reference the scatter kernel is
+# tested against, bit for bit).
 assemble_lists_gather_serial = nb.njit(cache=True)(
     _named(_assemble_lists, "assemble_lists_gather_serial"))
 assemble_lists_parallel = nb.njit(cache=True, parallel=True)(
     _named(_assemble_lists, "assemble_lists_parallel"))
-PARALLEL_ABOVE = 20000
-
-
 def assemble_with_lists(*args, parallel=None):
     """:func:`_assemble_lists` dispatched to the serial or threaded kernel (``parallel=None``:
-    threaded above ``PARALLEL_ABOVE`` cells plus mobile gel particles)."""
+    by :func:`use_threads` of the cells plus mobile gel particles)."""
     if parallel is None:
-        parallel = args[0].shape[0] + args[4].shape[0] > PARALLEL_ABOVE
+        parallel = use_threads(args[0].shape[0] + args[4].shape[0])
     return (assemble_lists_parallel if parallel else assemble_lists_serial)(*args)
 
 
@@ -703,6 +878,6 @@ def assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, g
     pairs). Time stepping reuses lists across evaluations instead
     (:class:`agents.integrate.Dynamics`)."""
     if parallel is None:
-        parallel = cpos.shape[0] + mobile.shape[0] > PARALLEL_ABOVE
+        parallel = use_threads(cpos.shape[0] + mobile.shape[0])
     _assemble_fresh(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,
                     use_lists, fc, mc, fg, area, energies, parallel=parallel)

@@ -254,9 +254,12 @@ def measure_youngs_modulus(E, spacing, n=8, strain=1.0e-3):
     return top_force / L ** 2 / strain, -(width - L) / L / strain
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def near_cells(gpos, candidates, cpos, cori, clen, distance):
-    """Which of the ``candidates`` gel particles lie within ``distance`` of some cell centre line."""
+    """Which of the ``candidates`` gel particles lie within ``distance`` of some cell centre line.
+
+    Threaded over the candidates (11 ms per call at 4226 cells serial, every ``freeze_every``
+    steps); must not be called from another cached Numba function (that crashes on loading)."""
     n = cpos.shape[0]
     lmax = 0.0
     for i in range(n):
@@ -289,7 +292,7 @@ def near_cells(gpos, candidates, cpos, cori, clen, distance):
         box_lo[d] = lo - distance - 1.0e-9
         box_hi[d] = hi + distance + 1.0e-9
     hit = np.zeros(candidates.shape[0], dtype=np.bool_)
-    for p in range(candidates.shape[0]):
+    for p in nb.prange(candidates.shape[0]):  # each writes only hit[p]: any thread count
         x = gpos[candidates[p]]
         if (x[0] <= box_lo[0] or x[0] >= box_hi[0] or x[1] <= box_lo[1] or x[1] >= box_hi[1]
                 or x[2] <= box_lo[2] or x[2] >= box_hi[2]):

@@ -18,9 +18,9 @@ import math
 import numba as nb
 import numpy as np
 
-from agents.forces import (K_R, K_RGEL, assemble, assemble_with_lists, build_lists, lists_still_valid,
-                           pack)
-from agents.forces import PARALLEL_ABOVE
+from agents.forces import (K_R, K_RGEL, assemble, assemble_with_lists, build_lists,
+                           lists_after_division, lists_still_valid_with_slack, pack)
+from agents.forces import use_threads
 from agents.mobility import cell_velocities
 
 
@@ -124,7 +124,7 @@ class Dynamics:
             self.kp = pack(params, 0.0)
             self.anchor = np.zeros((0, 3))
         self.use_lists = True
-        self.parallel = None  # None: by scene size (agents.forces.PARALLEL_ABOVE)
+        self.parallel = None  # None: by scene size and thread count (agents.forces.use_threads)
         self.energies = np.zeros(5)
         # energies in packed_rate only on request: the steps never use them (forces are the same bits)
         self.track_energies = False
@@ -136,6 +136,9 @@ class Dynamics:
         self._lists = None
         self._ref = None
         self.list_builds = 0
+        # lists carried over divisions (Dynamics.divided) rather than rebuilt
+        self.patch_divisions = True
+        self.patched_divisions = 0
         p = params
         self._mp = np.array([p.R, p.eta_ambient, p.eta, p.normal_drag_ratio, p.gel_drag])
 
@@ -155,8 +158,9 @@ class Dynamics:
             return fc, mc, fg, area
         ref = self._ref
         if (ref is None or ref[3].shape != mobile.shape or not np.array_equal(ref[3], mobile)
-                or not lists_still_valid(cells.pos, cells.ori, cells.length, gpos, mobile, ref[0],
-                                         ref[4], ref[1], ref[2], self.skin)):
+                or not lists_still_valid_with_slack(cells.pos, cells.ori, cells.length, gpos, mobile,
+                                                    ref[0], ref[4], ref[1], ref[2], ref[5],
+                                                    self.skin)):
             self._refresh_lists(cells.pos, cells.ori, cells.length, gpos, mobile)
         assemble_with_lists(cells.pos, cells.ori, cells.length, gpos, mobile, bonded, self.anchor,
                             start, nbr, k, rest, self.kp, *self._lists, fc, mc, fg, area,
@@ -167,9 +171,29 @@ class Dynamics:
     def _refresh_lists(self, pos, ori, clen, gpos, mobile):
         self._lists = build_lists(pos, ori, clen, gpos, mobile, self.kp[K_R], self.kp[K_RGEL],
                                   self.skin, True)
-        # (positions, lengths, mobile gel positions, mobile set, orientations) at the build
-        self._ref = (pos.copy(), clen.copy(), gpos[mobile], mobile.copy(), ori.copy())
+        # (positions, lengths, mobile gel positions, mobile set, orientations, slack) at the build
+        self._ref = (pos.copy(), clen.copy(), gpos[mobile], mobile.copy(), ori.copy(),
+                     np.zeros(pos.shape[0]))
         self.list_builds += 1
+
+    def divided(self, before, which, after):
+        """Carry the neighbour lists over a division of the cells ``which`` of ``before`` (the
+        state just before, grown) into ``after`` (:func:`agents.growth.divide`) instead of
+        rebuilding them at the next evaluation (:func:`agents.forces.lists_after_division`: the
+        same forces, bit for bit). At 4226 cells a list build costs 26-38 ms, and a division
+        happens every ten steps or so; with ``patch_divisions = False`` the next evaluation
+        rebuilds."""
+        ref = self._ref
+        if not self.patch_divisions or ref is None or ref[0].shape[0] != before.n:
+            return
+        m = self.lattice.n if self.lattice is not None else 0
+        lists, r_pos, r_ori, r_len, r_slack = lists_after_division(
+            m, ref[3], self._lists[0], self._lists[1], self._lists[3], self._lists[4],
+            np.asarray(which, dtype=np.int64), before.pos, before.ori, before.length, after.pos,
+            after.ori, after.length, ref[0], ref[4], ref[1], ref[5])
+        self._lists = lists
+        self._ref = (r_pos, r_len, ref[2], ref[3], r_ori, r_slack)
+        self.patched_divisions += 1
 
     def packed_rate(self, y, clen, gwork, mobile, bonded):
         """(f, (vc, wc, vg)) of the packed state ``y = [pos, ori, mobile gel positions]`` (see
@@ -180,7 +204,7 @@ class Dynamics:
         nmob = mobile.shape[0]
         parallel = self.parallel
         if parallel is None:
-            parallel = n + nmob > PARALLEL_ABOVE
+            parallel = use_threads(n + nmob)
         if not self.use_lists:
             pos = y[:3 * n].reshape(n, 3)
             ori = y[3 * n:6 * n].reshape(n, 3)
@@ -202,8 +226,8 @@ class Dynamics:
         # threaded one crashes when it is loaded from the cache (numba 0.56)
         unpack_gel(y, mobile, gwork, n)
         if (ref is None or ref[3].shape != mobile.shape or not np.array_equal(ref[3], mobile)
-                or not lists_still_valid(pos, ori, clen, gwork, mobile, ref[0], ref[4], ref[1],
-                                         ref[2], self.skin)):
+                or not lists_still_valid_with_slack(pos, ori, clen, gwork, mobile, ref[0], ref[4],
+                                                    ref[1], ref[2], ref[5], self.skin)):
             self._refresh_lists(pos, ori, clen, gwork, mobile)
             ref = self._ref
         fc = np.empty((n, 3))
@@ -269,6 +293,16 @@ class Dynamics:
         advance(cells.pos, cells.ori, cells.length, gpos, mobile, 0.5 * (vc1 + vc2),
                 0.5 * (wc1 + wc2), 0.5 * (vg1 + vg2), dt, pos_h, ori_h, gpos_h)
         return True, pos_h, ori_h, gpos_h, dt_next, None
+
+
+@nb.njit(cache=True)
+def chebyshev_stage(mu, w_prev, nu, w_prev2, h, f):
+    """``mu w_prev + nu w_prev2 + h f`` in one pass: the same bits as the NumPy expression
+    (evaluated left to right), without its four temporaries of the whole state."""
+    out = np.empty_like(w_prev)
+    for k in range(w_prev.shape[0]):
+        out[k] = mu * w_prev[k] + nu * w_prev2[k] + h * f[k]
+    return out
 
 
 def chebyshev_coefficients(stages, damping):
@@ -451,7 +485,7 @@ class ChebyshevStepper:
             w_prev = y0 + mut[1] * dt * f0
             for j in range(2, stages + 1):
                 fj, _ = self._rate(w_prev, cells, gpos, mobile, bonded)
-                w = mu[j] * w_prev + nu[j] * w_prev2 + mut[j] * dt * fj
+                w = chebyshev_stage(mu[j], w_prev, nu[j], w_prev2, mut[j] * dt, fj)
                 w_prev2, w_prev = w_prev, w
             y1 = w_prev
             moved = self._largest_displacement(y1 - y0, cells, p.R)

@@ -11,6 +11,7 @@ import os
 import sys
 import time
 
+import numba
 import numpy as np
 from numpy.random import PCG64, Generator
 
@@ -154,7 +155,9 @@ class Simulation:
         grow(self.cells, p.R, dt, p.septum_time)
         which = ready_to_divide(self.cells, p.R)
         if len(which):
+            before = self.cells
             self.cells = divide(self.cells, which, self.rng, p)
+            self.dynamics.divided(before, which, self.cells)
             self._structure_changed = True
         self._debond(mobile)
         self.clock.t += dt
@@ -232,6 +235,7 @@ class Simulation:
                 "rejected_steps": self.clock.rejected, "seconds": self.seconds,
                 "t_h": self.clock.t, "max_overlap_over_R": final["max_overlap_over_R"],
                 "nematic_order": final["nematic_order"],
+                "threads": numba.get_num_threads(),
                 "vertical_fraction": final["vertical_fraction"],
                 "debonded_radius_um": final["debonded_radius_um"],
                 "volume_um3": final["volume_um3"], "seed": self.seed, "out": self.out}

@@ -1,7 +1,7 @@
 """Full agent runs with gel: wall time to 2**G cells (10 and 13 generations; 15 as a stretch).
 
     /usr/bin/python3 benchmarks/agents_runs.py --generations 10 [--seed 1] [--out DIR] [--json f]
-        [--tolerance TOL] [--max-step-fraction F]
+        [--tolerance TOL] [--max-step-fraction F] [--threads N]
 
 Each run is the CLI's ``Simulation`` with default parameters; the JSON line printed is the run's
 summary (cells, gel particles, steps, seconds, r_b, theta, max overlap ...). Runs checkpoint to
@@ -16,6 +16,7 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
+from agents.cli import set_threads  # noqa: E402
 from agents.params import AgentParams  # noqa: E402
 from agents.simulation import Simulation  # noqa: E402
 
@@ -29,7 +30,11 @@ def main(argv=None):
     ap.add_argument("--no-gel", action="store_true")
     ap.add_argument("--tolerance", type=float, default=AgentParams.tolerance)
     ap.add_argument("--max-step-fraction", type=float, default=AgentParams.max_step_fraction)
+    ap.add_argument("--threads", type=int, default=None,
+                    help="Numba threads (default NUMBA_NUM_THREADS; 1: serial kernel)")
     args = ap.parse_args(argv)
+    if args.threads is not None:
+        set_threads(args.threads)
     out = args.out or os.path.join("out", f"agents_g{args.generations}")
     params = AgentParams(gel=not args.no_gel, tolerance=args.tolerance,
                          max_step_fraction=args.max_step_fraction)

@@ -305,6 +305,8 @@ def test_nearly_parallel_cells_have_smooth_moment_and_balanced_pair_forces():
 
 
 def test_threaded_kernel_gives_bit_identical_forces():
+    # the threaded kernel gathers pair buffers, the serial one adds each pair to both bodies: the
+    # same additions in the same order, so the same bits (energies included)
     from agents.forces import assemble_parallel, assemble_serial
 
     rng = np.random.default_rng(12)
@@ -318,9 +320,10 @@ def test_threaded_kernel_gives_bit_identical_forces():
         fg, area, en = np.zeros_like(gpos), np.zeros(len(cpos)), np.zeros(5)
         kernel(cpos, cori, clen, gpos, mobile, bonded, anchor, start, nbr, k, rst, kp, True,
                fc, mc, fg, area, en)
-        outs.append((fc, mc, fg, area))
+        outs.append((fc, mc, fg, area, en))
     for a, b in zip(*outs):
         np.testing.assert_array_equal(a, b)
+    assert np.all(outs[0][4] != 0.0) and np.any(outs[0][2])
 
 
 def test_verlet_lists_reused_across_moves_give_bit_identical_forces():
@@ -364,6 +367,83 @@ def test_verlet_lists_reused_across_moves_give_bit_identical_forces():
     # the segment-distance lists hold fewer pairs than the centre-distance range would
     all_pairs = build_lists(cpos, cori, clen, gpos, mobile, P.R, P.R_gel, 0.0, False)
     assert lists[1].shape[0] < all_pairs[1].shape[0]
+
+
+def test_list_build_threaded_or_with_cut_rows_gives_the_same_lists(monkeypatch):
+    # rows found in parallel into fixed-capacity buffers; a row longer than the capacity is
+    # retried, so tiny capacities, the threaded search and the serial one give the same lists
+    from agents import forces
+
+    rng = np.random.default_rng(14)
+    cpos, cori, clen, gpos, *_ = _random_gel_scene(rng, 200, 300)
+    mobile = np.arange(0, len(gpos), 3, dtype=np.int64)
+    args = (cpos, cori, clen, gpos, mobile, P.R, P.R_gel, 0.6, True)
+    reference = forces.build_lists(*args, parallel=False)
+    assert reference[1].shape[0] > 2 * len(cpos) and reference[4].shape[0] > len(cpos)
+    for parallel in (False, True):
+        got = forces.build_lists(*args, parallel=parallel)
+        for a, b in zip(reference, got):
+            np.testing.assert_array_equal(a, b)
+    monkeypatch.setattr(forces, "LIST_CAPACITY", (1, 1))
+    for a, b in zip(reference, forces.build_lists(*args, parallel=True)):
+        np.testing.assert_array_equal(a, b)
+    # every listed pair is within range, and every pair within range is listed
+    d_cc = reference[1].shape[0]
+    brute = sum(1 for i in range(len(cpos)) for j in range(len(cpos)) if i != j
+                and forces._segment_gap2(cpos, cori, clen, i, j) < (2 * P.R + 0.6) ** 2)
+    assert d_cc == brute
+
+
+def test_lists_after_division_hold_every_pair_in_range():
+    # divide a third of the cells of a random scene after lists were built and the cells moved a
+    # little: the carried-over lists must contain every pair the fresh (skin 0) lists contain, and
+    # be valid exactly while the slack bound says so
+    from agents import forces
+    from agents.growth import divide
+    from agents.state import Cells
+
+    rng = np.random.default_rng(15)
+    cpos, cori, clen, gpos, *_ = _random_gel_scene(rng, 150, 300)
+    clen = clen + 2.0  # long enough to divide into two cells inside the envelope
+    mobile = np.arange(0, len(gpos), 2, dtype=np.int64)
+    skin = 0.6
+    lists = forces.build_lists(cpos, cori, clen, gpos, mobile, P.R, P.R_gel, skin, True)
+    slack = np.zeros(len(cpos))
+    moved = cpos + rng.normal(size=cpos.shape) * 0.005
+    turned = cori + rng.normal(size=cori.shape) * 0.002
+    turned /= np.linalg.norm(turned, axis=1)[:, None]
+    before = Cells(moved, turned, clen + 0.01, clen / 2, np.ones(len(cpos)), np.zeros(len(cpos), dtype=np.int64))
+    which = np.arange(0, len(cpos), 3, dtype=np.int64)
+    after = divide(before, which, np.random.default_rng(1), P)
+    patched, r_pos, r_ori, r_len, r_slack = forces.lists_after_division(
+        len(gpos), mobile, lists[0], lists[1], lists[3], lists[4], which, before.pos, before.ori,
+        before.length, after.pos, after.ori, after.length, cpos, cori, clen, slack)
+    assert r_slack[which].min() > 0 and np.all(r_slack[len(cpos):] > 0), r_slack
+    assert 2 * r_slack.max() < skin, r_slack.max()
+    assert forces.lists_still_valid_with_slack(after.pos, after.ori, after.length, gpos, mobile, r_pos,
+                                               r_ori, r_len, gpos[mobile], r_slack, skin)
+    fresh = forces.build_lists(after.pos, after.ori, after.length, gpos, mobile, P.R, P.R_gel, 0.0,
+                               True)
+
+    def pairs(ls, which_list):
+        start, nbr = (ls[0], ls[1]) if which_list == "cc" else (ls[3], ls[4])
+        return {(i, int(j)) for i in range(len(start) - 1) for j in nbr[start[i]:start[i + 1]]}
+
+    for kind in ("cc", "cg"):
+        assert pairs(fresh, kind) <= pairs(patched, kind), kind
+    assert len(pairs(fresh, "cc")) > len(after.pos)
+    # the patched lists are well formed: symmetric with correct mirrors, sorted rows
+    cc_start, cc_nbr, cc_mirror = patched[0], patched[1], patched[2]
+    for i in range(len(after.pos)):
+        row = cc_nbr[cc_start[i]:cc_start[i + 1]]
+        assert np.all(np.diff(row) > 0)
+        for q in range(cc_start[i], cc_start[i + 1]):
+            assert cc_nbr[cc_mirror[q]] == i
+    # a daughter that then moves by the skin invalidates them
+    far = after.pos.copy()
+    far[len(cpos)] += [skin, 0.0, 0.0]
+    assert not forces.lists_still_valid_with_slack(far, after.ori, after.length, gpos, mobile, r_pos,
+                                                   r_ori, r_len, gpos[mobile], r_slack, skin)
 
 
 def test_lists_are_invalidated_by_a_rotation_alone():

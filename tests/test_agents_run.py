@@ -36,6 +36,33 @@ def test_same_seed_gives_bit_identical_state(gel):
     assert not np.array_equal(other.cells.pos[:4], runs[0].cells.pos[:4])
 
 
+def test_threaded_and_serial_runs_give_bit_identical_state():
+    # every step of a run through the threaded kernel (the gather kernel, forced on for a scene
+    # below the size threshold) and through the serial one (the scatter kernel)
+    runs = []
+    for parallel in (False, True):
+        sim = Simulation(AgentParams(gel=True), generations=4, seed=3)
+        sim.dynamics.parallel = parallel
+        sim.run()
+        runs.append(sim)
+    _arrays_equal(runs[0].state_arrays(), runs[1].state_arrays())
+    assert runs[0].clock.steps == runs[1].clock.steps > 100
+
+
+def test_lists_carried_over_divisions_give_bit_identical_runs():
+    # neighbour lists patched at every division (agents.forces.lists_after_division) against
+    # lists rebuilt after every division: the same state, bit for bit, with far fewer builds
+    runs = []
+    for patch in (False, True):
+        sim = Simulation(AgentParams(gel=True), generations=5, seed=4)
+        sim.dynamics.patch_divisions = patch
+        sim.run()
+        runs.append(sim)
+    _arrays_equal(runs[0].state_arrays(), runs[1].state_arrays())
+    assert runs[1].dynamics.patched_divisions >= 16
+    assert runs[1].dynamics.list_builds < runs[0].dynamics.list_builds
+
+
 def test_resume_gives_the_same_final_state(tmp_path):
     p = AgentParams(gel=True)
     full = Simulation(p, generations=3, seed=2, out=str(tmp_path / "full"), checkpoint_every=50,
@@ -62,7 +89,8 @@ def _cli(*args, **kw):
 @pytest.mark.parametrize("bad", [["--R-c", "0.8"], ["--R-c", "1.2"], ["--E0", "-1"],
                                  ["--Ec", "-5"], ["--dt", "0"], ["--gel-stiffness", "-3"],
                                  ["--friction", "-1"], ["--generations", "2.5"],
-                                 ["--tolerance", "0"]])
+                                 ["--tolerance", "0"], ["--threads", "0"], ["--threads", "1.5"],
+                                 ["--threads", "100000"]])
 def test_bad_parameters_exit_2_and_write_nothing(tmp_path, bad):
     out = tmp_path / "out"
     res = _cli(*bad, "--out", str(out), "--json", "--generations", "1") if "--generations" not in bad \
