@@ -179,55 +179,60 @@ def _candidates(cpos, cori, clen, gpos, R, R_gel, skin, use_lists, cap_cc, cap_c
     cc_buf = np.empty((n, cap_cc), dtype=np.int64)
     cg_count = np.zeros(n, dtype=np.int64)
     cg_buf = np.empty((n, cap_cg), dtype=np.int64)
-    for i in nb.prange(n):
-        li = clen[i]
-        c = 0
-        bi, bj, bk = bin_coords(cpos[i, 0], cpos[i, 1], cpos[i, 2], origin, h)
-        for a in range(27 if use_lists else 1):
-            if use_lists:
-                c_lo, c_hi = _neighbour_bin_span(bi, bj, bk, a, shape, cstart)
-            else:
-                c_lo, c_hi = 0, n
-            for q in range(c_lo, c_hi):
-                j = corder[q] if use_lists else q
-                if j <= i:
-                    continue
+    # rows i and n-1-i together: only j > i gets the segment test (see _assemble_lists)
+    for r in nb.prange((n + 1) // 2):
+        for side in range(2):
+            i = np.int64(r) if side == 0 else n - 1 - np.int64(r)  # (a parfor index is unsigned)
+            if side == 1 and i == np.int64(r):
+                continue
+            li = clen[i]
+            c = 0
+            bi, bj, bk = bin_coords(cpos[i, 0], cpos[i, 1], cpos[i, 2], origin, h)
+            for a in range(27 if use_lists else 1):
                 if use_lists:
-                    reach = 0.5 * (li + clen[j]) + 2.0 * R + skin
-                    dx = cpos[i, 0] - cpos[j, 0]
-                    dy = cpos[i, 1] - cpos[j, 1]
-                    dz = cpos[i, 2] - cpos[j, 2]
-                    if dx * dx + dy * dy + dz * dz >= reach * reach:
+                    c_lo, c_hi = _neighbour_bin_span(bi, bj, bk, a, shape, cstart)
+                else:
+                    c_lo, c_hi = 0, n
+                for q in range(c_lo, c_hi):
+                    j = corder[q] if use_lists else q
+                    if j <= i:
                         continue
-                    if _segment_gap2(cpos, cori, clen, i, j) >= (2.0 * R + skin) ** 2:
-                        continue
-                if c < cap_cc:
-                    cc_buf[i, c] = j
-                c += 1
-        cc_count[i] = c
-        c = 0
-        bi, bj, bk = bin_coords(cpos[i, 0], cpos[i, 1], cpos[i, 2], g_origin, g_h)
-        for a in range((27 if use_lists else 1) if m > 0 else 0):
-            if use_lists:
-                g_lo, g_hi = _neighbour_bin_span(bi, bj, bk, a, g_shape, gstart_bins)
-            else:
-                g_lo, g_hi = 0, m
-            for q in range(g_lo, g_hi):
-                g = gorder[q] if use_lists else q
+                    if use_lists:
+                        reach = 0.5 * (li + clen[j]) + 2.0 * R + skin
+                        dx = cpos[i, 0] - cpos[j, 0]
+                        dy = cpos[i, 1] - cpos[j, 1]
+                        dz = cpos[i, 2] - cpos[j, 2]
+                        if dx * dx + dy * dy + dz * dz >= reach * reach:
+                            continue
+                        if _segment_gap2(cpos, cori, clen, i, j) >= (2.0 * R + skin) ** 2:
+                            continue
+                    if c < cap_cc:
+                        cc_buf[i, c] = j
+                    c += 1
+            cc_count[i] = c
+            c = 0
+            bi, bj, bk = bin_coords(cpos[i, 0], cpos[i, 1], cpos[i, 2], g_origin, g_h)
+            for a in range((27 if use_lists else 1) if m > 0 else 0):
                 if use_lists:
-                    reach = 0.5 * li + R + R_gel + skin
-                    dx = cpos[i, 0] - gpos[g, 0]
-                    dy = cpos[i, 1] - gpos[g, 1]
-                    dz = cpos[i, 2] - gpos[g, 2]
-                    if dx * dx + dy * dy + dz * dz >= reach * reach:
-                        continue
-                    if (_point_gap2(gpos[g, 0], gpos[g, 1], gpos[g, 2], cpos, cori, clen, i)
-                            >= (R + R_gel + skin) ** 2):
-                        continue
-                if c < cap_cg:
-                    cg_buf[i, c] = g
-                c += 1
-        cg_count[i] = c
+                    g_lo, g_hi = _neighbour_bin_span(bi, bj, bk, a, g_shape, gstart_bins)
+                else:
+                    g_lo, g_hi = 0, m
+                for q in range(g_lo, g_hi):
+                    g = gorder[q] if use_lists else q
+                    if use_lists:
+                        reach = 0.5 * li + R + R_gel + skin
+                        dx = cpos[i, 0] - gpos[g, 0]
+                        dy = cpos[i, 1] - gpos[g, 1]
+                        dz = cpos[i, 2] - gpos[g, 2]
+                        if dx * dx + dy * dy + dz * dz >= reach * reach:
+                            continue
+                        if (_point_gap2(gpos[g, 0], gpos[g, 1], gpos[g, 2], cpos, cori, clen, i)
+                                >= (R + R_gel + skin) ** 2):
+                            continue
+                    if c < cap_cg:
+                        cg_buf[i, c] = g
+                    c += 1
+            cg_count[i] = c
     return cc_count, cc_buf, cg_count, cg_buf
 
 
@@ -585,37 +590,43 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
     # out of range stores zeros. Then every row gathers its pairs in ascending j, so each iteration
     # of either loop writes only its own slots (bits independent of the thread count).
     pair = np.empty((cc_nbr.shape[0], 10))
-    for i in nb.prange(n):
-        ci = cpos[i]
-        ni = cori[i]
-        li = clen[i]
-        for q in range(cc_start[i], cc_start[i + 1]):
-            j = cc_nbr[q]
-            if j < i:
+    # rows i and n-1-i in one iteration: row i holds the pairs j > i, so the work per row falls
+    # with i, and a plain prange would give the first thread ~3/4 of it (two threads)
+    for r in nb.prange((n + 1) // 2):
+        for side in range(2):
+            i = np.int64(r) if side == 0 else n - 1 - np.int64(r)  # (a parfor index is unsigned)
+            if side == 1 and i == np.int64(r):
                 continue
-            reach = 0.5 * (li + clen[j]) + 2.0 * R
-            dx = ci[0] - cpos[j, 0]
-            dy = ci[1] - cpos[j, 1]
-            dz = ci[2] - cpos[j, 2]
-            if dx * dx + dy * dy + dz * dz >= reach * reach:
-                for a in range(10):
-                    pair[q, a] = 0.0
-                continue
-            nj = cori[j]
-            fx, fy, fz, s, t, energy, delta = cell_cell_pair(ci, ni, li, cpos[j], nj, clen[j], R,
-                                                             E0, Ec, d_core, with_energy)
-            mx, my, mz = moment_about_centre(s, ni[0], ni[1], ni[2], fx, fy, fz)
-            ux, uy, uz = moment_about_centre(t, nj[0], nj[1], nj[2], -fx, -fy, -fz)
-            pair[q, 0] = fx
-            pair[q, 1] = fy
-            pair[q, 2] = fz
-            pair[q, 3] = mx
-            pair[q, 4] = my
-            pair[q, 5] = mz
-            pair[q, 6] = ux
-            pair[q, 7] = uy
-            pair[q, 8] = uz
-            pair[q, 9] = energy
+            ci = cpos[i]
+            ni = cori[i]
+            li = clen[i]
+            for q in range(cc_start[i], cc_start[i + 1]):
+                j = cc_nbr[q]
+                if j < i:
+                    continue
+                reach = 0.5 * (li + clen[j]) + 2.0 * R
+                dx = ci[0] - cpos[j, 0]
+                dy = ci[1] - cpos[j, 1]
+                dz = ci[2] - cpos[j, 2]
+                if dx * dx + dy * dy + dz * dz >= reach * reach:
+                    for a in range(10):
+                        pair[q, a] = 0.0
+                    continue
+                nj = cori[j]
+                fx, fy, fz, s, t, energy, delta = cell_cell_pair(ci, ni, li, cpos[j], nj, clen[j], R,
+                                                                 E0, Ec, d_core, with_energy)
+                mx, my, mz = moment_about_centre(s, ni[0], ni[1], ni[2], fx, fy, fz)
+                ux, uy, uz = moment_about_centre(t, nj[0], nj[1], nj[2], -fx, -fy, -fz)
+                pair[q, 0] = fx
+                pair[q, 1] = fy
+                pair[q, 2] = fz
+                pair[q, 3] = mx
+                pair[q, 4] = my
+                pair[q, 5] = mz
+                pair[q, 6] = ux
+                pair[q, 7] = uy
+                pair[q, 8] = uz
+                pair[q, 9] = energy
     # each cell-gel pair once, from the cell; the particles gather their slots (gc_src) below
     cg_force = np.empty((cg_nbr.shape[0], 3))
     for i in nb.prange(n):
