@@ -734,6 +734,8 @@ def assemble_lists_serial(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart
     index, which is the order in which the threaded kernel gathers them. Pairs out of range add the
     same zeros. The buffers' writes and gathers cost 4 of the 9 ms of one evaluation at the
     4226-cell state of a 13-generation run (2026-12-15 VM; ``benchmarks/agents_kernel.py``).
+    The cell-gel and glass part repeats the threaded kernel's on purpose: sharing it through an
+    inline helper slowed the threaded kernel from 3.2-3.3 to 4.1-4.3 ms at that state (same bits).
     """
     with_energy = energies.shape[0] > 0
     n = cpos.shape[0]

@@ -36,29 +36,29 @@ def test_same_seed_gives_bit_identical_state(gel):
     assert not np.array_equal(other.cells.pos[:4], runs[0].cells.pos[:4])
 
 
-def test_threaded_and_serial_runs_give_bit_identical_state():
-    # every step of a run through the threaded kernel (the gather kernel, forced on for a scene
-    # below the size threshold) and through the serial one (the scatter kernel)
+def _runs_with_and_without(setting, generations, seed):
+    """Two gel runs with ``Dynamics.<setting>`` False and True; asserts bit-identical states."""
     runs = []
-    for parallel in (False, True):
-        sim = Simulation(AgentParams(gel=True), generations=4, seed=3)
-        sim.dynamics.parallel = parallel
+    for value in (False, True):
+        sim = Simulation(AgentParams(gel=True), generations=generations, seed=seed)
+        setattr(sim.dynamics, setting, value)
         sim.run()
         runs.append(sim)
     _arrays_equal(runs[0].state_arrays(), runs[1].state_arrays())
+    return runs
+
+
+def test_threaded_and_serial_runs_give_bit_identical_state():
+    # every step of a run through the threaded kernel (the gather kernel, forced on for a scene
+    # below the size threshold) and through the serial one (the scatter kernel)
+    runs = _runs_with_and_without("parallel", generations=4, seed=3)
     assert runs[0].clock.steps == runs[1].clock.steps > 100
 
 
 def test_lists_carried_over_divisions_give_bit_identical_runs():
     # neighbour lists patched at every division (agents.forces.lists_after_division) against
     # lists rebuilt after every division: the same state, bit for bit, with far fewer builds
-    runs = []
-    for patch in (False, True):
-        sim = Simulation(AgentParams(gel=True), generations=5, seed=4)
-        sim.dynamics.patch_divisions = patch
-        sim.run()
-        runs.append(sim)
-    _arrays_equal(runs[0].state_arrays(), runs[1].state_arrays())
+    runs = _runs_with_and_without("patch_divisions", generations=5, seed=4)
     assert runs[1].dynamics.patched_divisions >= 16
     assert runs[1].dynamics.list_builds < runs[0].dynamics.list_builds
 
