@@ -558,7 +558,7 @@ def _gel_particle_rest(g, fx, fy, fz, gpos, bonded, anchor, gstart, gnbr, gk, gr
 
 def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,
                     cc_start, cc_nbr, cc_mirror, cg_start, cg_nbr, gc_start, gc_nbr, gc_src, fc, mc, fg,
-                    area, energies):
+                    area, energies, pair, cg_force):
     """Forces ``fc`` and moments ``mc`` on cells, forces ``fg`` on mobile gel particles, glass contact
     areas ``area`` of cells, and the energies [cell-cell, cell-gel, cell-glass, springs, gel-glass].
 
@@ -572,6 +572,8 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
     cc_*, cg_*, gc_* : neighbour lists from :func:`build_lists` (supersets of the pairs in range).
     fc, mc, fg, area, energies : outputs, overwritten (rows of ``fg`` of non-mobile particles are
     not touched). An ``energies`` of length 0 skips the contact energies (time stepping needs none).
+    pair, cg_force : work buffers of at least (len(cc_nbr), 10) and (len(cg_nbr), 3), overwritten
+    (:class:`PairBuffers`).
     """
     with_energy = energies.shape[0] > 0
     n = cpos.shape[0]
@@ -589,7 +591,6 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
     # each cell-cell pair once (i < j, in i's row): force on i, moments on i and j, energy; a pair
     # out of range stores zeros. Then every row gathers its pairs in ascending j, so each iteration
     # of either loop writes only its own slots (bits independent of the thread count).
-    pair = np.empty((cc_nbr.shape[0], 10))
     # rows i and n-1-i in one iteration: row i holds the pairs j > i, so the work per row falls
     # with i, and a plain prange would give the first thread ~3/4 of it (two threads)
     for r in nb.prange((n + 1) // 2):
@@ -628,7 +629,6 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
                 pair[q, 8] = uz
                 pair[q, 9] = energy
     # each cell-gel pair once, from the cell; the particles gather their slots (gc_src) below
-    cg_force = np.empty((cg_nbr.shape[0], 3))
     for i in nb.prange(n):
         ci = cpos[i]
         ni = cori[i]
@@ -725,9 +725,10 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
 @nb.njit(cache=True)
 def assemble_lists_serial(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest,
                           kp, cc_start, cc_nbr, cc_mirror, cg_start, cg_nbr, gc_start, gc_nbr, gc_src,
-                          fc, mc, fg, area, energies):
+                          fc, mc, fg, area, energies, pair, cg_force):
     """The serial kernel: :func:`_assemble_lists` (same arguments, the very same bits) with every
-    pair added straight to both bodies instead of through pair buffers.
+    pair added straight to both bodies instead of through the pair buffers (``pair`` and
+    ``cg_force`` are not used).
 
     Why the same bits: the cells are visited in ascending order, so cell j receives its pairs with
     i < j first, in ascending i, and then those of its own row: in ascending order of the neighbour
@@ -859,12 +860,42 @@ assemble_lists_gather_serial = nb.njit(cache=True)(
     _named(_assemble_lists, "assemble_lists_gather_serial"))
 assemble_lists_parallel = nb.njit(cache=True, parallel=True)(
     _named(_assemble_lists, "assemble_lists_parallel"))
-def assemble_with_lists(*args, parallel=None):
-    """:func:`_assemble_lists` dispatched to the serial or threaded kernel (``parallel=None``:
-    by :func:`use_threads` of the cells plus mobile gel particles)."""
+_NO_PAIRS = np.empty((0, 10))  # the serial kernel takes no pair buffers
+_NO_CG = np.empty((0, 3))
+
+
+class PairBuffers:
+    """Work buffers of the threaded kernel (one row per cell-cell and per cell-gel list slot),
+    kept between evaluations and grown when the lists grow.
+
+    Allocating them afresh in every call cost 0.6-0.8 ms of a 4.6-5.3 ms evaluation (medians of
+    30 x 30 calls, 2 threads) at the 4226-cell state of a 13-generation run (2026-12-15 VM): the
+    5 MB pair buffer is mapped and faulted in anew each time.
+    """
+
+    def __init__(self):
+        self.pair = np.empty((0, 10))
+        self.cg_force = np.empty((0, 3))
+
+    def get(self, n_cc, n_cg):
+        """Buffers with at least ``n_cc`` and ``n_cg`` rows (room for 25 % growth on a resize)."""
+        if self.pair.shape[0] < n_cc:
+            self.pair = np.empty((n_cc + n_cc // 4, 10))
+        if self.cg_force.shape[0] < n_cg:
+            self.cg_force = np.empty((n_cg + n_cg // 4, 3))
+        return self.pair, self.cg_force
+
+
+def assemble_with_lists(*args, parallel=None, buffers=None):
+    """:func:`_assemble_lists` (its arguments up to ``energies``) dispatched to the serial or
+    threaded kernel (``parallel=None``: by :func:`use_threads` of the cells plus mobile gel
+    particles); ``buffers`` (:class:`PairBuffers`) are reused if given."""
     if parallel is None:
         parallel = use_threads(args[0].shape[0] + args[4].shape[0])
-    return (assemble_lists_parallel if parallel else assemble_lists_serial)(*args)
+    if not parallel:
+        return assemble_lists_serial(*args, _NO_PAIRS, _NO_CG)
+    pair, cg_force = (buffers or PairBuffers()).get(args[13].shape[0], args[16].shape[0])
+    return assemble_lists_parallel(*args, pair, cg_force)
 
 
 def _assemble_fresh(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,

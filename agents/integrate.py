@@ -18,7 +18,7 @@ import math
 import numba as nb
 import numpy as np
 
-from agents.forces import (K_R, K_RGEL, assemble, assemble_with_lists, build_lists,
+from agents.forces import (K_R, K_RGEL, PairBuffers, assemble, assemble_with_lists, build_lists,
                            lists_after_division, lists_still_valid_with_slack, pack)
 from agents.forces import use_threads
 from agents.mobility import cell_velocities
@@ -141,6 +141,9 @@ class Dynamics:
         self.patched_divisions = 0
         p = params
         self._mp = np.array([p.R, p.eta_ambient, p.eta, p.normal_drag_ratio, p.gel_drag])
+        # kept between evaluations: the kernels overwrite them (agents.forces.PairBuffers)
+        self.buffers = PairBuffers()
+        self._fg = np.empty((0, 3))
 
     def forces(self, cells, gpos, mobile, bonded):
         """Forces, moments, gel forces (rows of all particles), contact areas; energies in self."""
@@ -164,7 +167,7 @@ class Dynamics:
             self._refresh_lists(cells.pos, cells.ori, cells.length, gpos, mobile)
         assemble_with_lists(cells.pos, cells.ori, cells.length, gpos, mobile, bonded, self.anchor,
                             start, nbr, k, rest, self.kp, *self._lists, fc, mc, fg, area,
-                            self.energies, parallel=self.parallel)
+                            self.energies, parallel=self.parallel, buffers=self.buffers)
         self.evaluations += 1
         return fc, mc, fg, area
 
@@ -232,11 +235,14 @@ class Dynamics:
             ref = self._ref
         fc = np.empty((n, 3))
         mc = np.empty((n, 3))
-        fg = np.empty_like(gwork)  # only the mobile rows are written and read
+        if self._fg.shape != gwork.shape:
+            self._fg = np.empty_like(gwork)
+        fg = self._fg  # only the mobile rows are written and read, each time
         area = np.empty(n)
         energies = self.energies if self.track_energies else self._no_energies
         assemble_with_lists(pos, ori, clen, gwork, mobile, bonded, self.anchor, start, nbr, k, rest,
-                            self.kp, *self._lists, fc, mc, fg, area, energies, parallel=parallel)
+                            self.kp, *self._lists, fc, mc, fg, area, energies, parallel=parallel,
+                            buffers=self.buffers)
         pack_rate(fc, mc, fg, area, clen, ori, mobile, self._mp, f, vc, wc, vg)
         self.evaluations += 1
         return f, (vc, wc, vg)
