@@ -854,10 +854,7 @@ def assemble_lists_serial(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart
         energies[4] = _total(e_wall)
 
 
-# The gather loops compiled twice: threaded (runs) and serial (the reference the scatter kernel is
-# tested against, bit for bit).
-assemble_lists_gather_serial = nb.njit(cache=True)(
-    _named(_assemble_lists, "assemble_lists_gather_serial"))
+# the gather loops, threaded (tests/test_agents_contacts.py holds them to the serial kernel's bits)
 assemble_lists_parallel = nb.njit(cache=True, parallel=True)(
     _named(_assemble_lists, "assemble_lists_parallel"))
 _NO_PAIRS = np.empty((0, 10))  # the serial kernel takes no pair buffers
