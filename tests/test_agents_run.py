@@ -190,3 +190,40 @@ def test_reused_last_stage_rate_equals_a_fresh_evaluation():
         checked += 1
     assert checked > 200
     assert sim.stepper.reused > 200
+
+
+def test_step_checks_match_their_numpy_definitions():
+    # the RKC step's loops over the packed state must give the very bits of the NumPy expressions
+    # they replaced (row norms, ndarray.max with NaN propagating, np.isfinite): the step control
+    # branches on them
+    from agents.integrate import largest_motion, largest_motion_change, step_extent, unit_orientations
+
+    rng = np.random.default_rng(3)
+    n, m, R = 50, 40, 0.8
+    clen = rng.uniform(0.5, 3.0, n)
+    y0 = rng.standard_normal(6 * n + 3 * m)
+    for gel_rows in (m, 0):
+        size = 6 * n + 3 * gel_rows
+        for poison in (None, 7, 6 * n + 4, 3 * n + 2):
+            a = y0[:size]
+            b = a + 0.01 * rng.standard_normal(size)
+            if poison is not None and poison < size:
+                b[poison] = np.nan
+            d = b - a
+            dpos = np.linalg.norm(d[:3 * n].reshape(n, 3), axis=1)
+            dori = np.linalg.norm(d[3 * n:6 * n].reshape(n, 3), axis=1) * (0.5 * clen + R)
+            dg = np.linalg.norm(d[6 * n:].reshape(-1, 3), axis=1) if gel_rows else np.zeros(1)
+            expected = float(max((dpos + dori).max(), dg.max()))
+            moved, finite = step_extent(a, b, clen, R)
+            assert finite == bool(np.all(np.isfinite(b)))
+            assert (np.isnan(moved) and np.isnan(expected)) or moved == expected
+        ori = b[3 * n:6 * n].reshape(n, 3)
+        unit = unit_orientations(b, n)
+        np.testing.assert_array_equal(unit[3 * n:6 * n],
+                                      (ori / np.linalg.norm(ori, axis=1)[:, None]).ravel())
+        np.testing.assert_array_equal(np.delete(unit, np.s_[3 * n:6 * n]),
+                                      np.delete(b, np.s_[3 * n:6 * n]))
+    k0 = [rng.standard_normal((n, 3)), rng.standard_normal((n, 3)), rng.standard_normal((m, 3))]
+    k1 = [x + rng.standard_normal(x.shape) for x in k0]
+    assert (largest_motion_change(clen, R, *k0, *k1)
+            == largest_motion(clen, R, k1[0] - k0[0], k1[1] - k0[1], k1[2] - k0[2]))
