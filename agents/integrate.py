@@ -470,8 +470,6 @@ class ChebyshevStepper:
         self._v = None
         self._coefficients = {}
         self.last_stages = 0
-        self._gwork = None
-        self._gwork_of = None
         self._fsal = None
         self.reused = 0
         self.rho_estimates = 0
@@ -500,22 +498,20 @@ class ChebyshevStepper:
         return np.concatenate([cells.pos.ravel(), cells.ori.ravel(), gpos[mobile].ravel()])
 
     def _unpack(self, y, cells, gpos, mobile):
+        """Cells of the packed state y, and its mobile gel positions written into ``gpos``."""
         n = cells.n
         pos = y[:3 * n].reshape(n, 3)
         ori = y[3 * n:6 * n].reshape(n, 3)
-        g = gpos.copy()
         if len(mobile):
-            g[mobile] = y[6 * n:].reshape(-1, 3)
+            gpos[mobile] = y[6 * n:].reshape(-1, 3)
         trial = type(cells)(pos, ori, cells.length, cells.birth_length, cells.rate,
                             cells.generation)
-        return trial, g
+        return trial, gpos
 
     def _rate(self, y, cells, gpos, mobile, bonded):
-        # a private copy of all gel positions whose mobile rows the kernel overwrites from y
-        if self._gwork_of is not gpos:
-            self._gwork = gpos.copy()
-            self._gwork_of = gpos
-        return self.dyn.packed_rate(y, cells.length, self._gwork, mobile, bonded)
+        # gpos is the work array: the kernel reads the mobile rows from y (written into gpos) and
+        # the frozen and fixed rows from gpos, which the step never changes
+        return self.dyn.packed_rate(y, cells.length, gpos, mobile, bonded)
 
     def spectral_radius(self, y, f0, cells, gpos, mobile, bonded, iterations=6):
         """Nonlinear power iteration for the largest |eigenvalue| of the Jacobian of f at y (1/h)."""
@@ -545,6 +541,10 @@ class ChebyshevStepper:
     def step(self, cells, gpos, mobile, bonded, dt_hint, structure_changed=False, lengths_after=None):
         """One accepted step; returns (pos, ori, gpos, dt_taken, dt_next, rejected_count).
 
+        ``gpos`` (all gel positions) is updated in place and returned: its mobile rows serve as the
+        work array of the stages (a private copy of the 60k-particle array cost two copies per
+        step) and hold the end state on return; an exception restores the start state.
+
         ``lengths_after(dt)``, if given, returns the cylinder lengths the caller will have after
         growing for dt. The error estimate then evaluates the rate at the end state with those
         lengths and the renormalised orientations, which is exactly the start state of the next step
@@ -552,6 +552,15 @@ class ChebyshevStepper:
         the next step's f(y0) (first same as last). The reuse is checked bit for bit against the
         state, lengths, mobile set and bonds, so it never changes a result.
         """
+        start = gpos[mobile]
+        try:
+            return self._step(cells, gpos, mobile, bonded, dt_hint, structure_changed,
+                              lengths_after)
+        except BaseException:
+            gpos[mobile] = start
+            raise
+
+    def _step(self, cells, gpos, mobile, bonded, dt_hint, structure_changed, lengths_after):
         p = self.dyn.params
         limit = p.max_step_fraction * p.R
         y0 = self._pack(cells, gpos, mobile)
