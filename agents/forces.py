@@ -142,14 +142,6 @@ def _point_gap2(px, py, pz, cpos, cori, clen, i):
 
 
 @nb.njit(cache=True)
-def _grown(buf):
-    """A copy of ``buf`` with twice the capacity."""
-    out = np.empty(2 * buf.shape[0] + 16, dtype=buf.dtype)
-    out[:buf.shape[0]] = buf
-    return out
-
-
-@nb.njit(cache=True)
 def _neighbour_bin_span(bi, bj, bk, a, shape, start):
     """(first, end) into the binned order of neighbour bin ``a`` (0..26) of bin (bi, bj, bk);
     an empty span for a bin outside the grid."""
@@ -162,6 +154,22 @@ def _neighbour_bin_span(bi, bj, bk, a, shape, start):
     return start[b], start[b + 1]
 
 
+@nb.njit(cache=True)
+def _with_skin(origin, h, shape, skin):
+    """The grid (origin, h, shape) of :func:`grid_for` with bins of ``h + skin`` and grown by
+    ``skin`` on every side, so that it holds every body within range plus skin of a cell (with
+    the margin h alone, particles in the skin band below the lowest cells were not binned, hence
+    not listed). Finer bins, each cell visiting only those within its own range, made the search
+    slower (16.3 against 14.9 ms at 4226 cells, two threads): its cost is the range tests of the
+    pairs found, not the bins' scan."""
+    low = np.empty(3)
+    grown = np.empty(3, dtype=np.int64)
+    for d in range(3):
+        low[d] = origin[d] - skin
+        grown[d] = int(math.ceil((shape[d] * h + 2.0 * skin) / (h + skin)))
+    return low, h + skin, grown
+
+
 def _candidates(cpos, cori, clen, gpos, R, R_gel, skin, use_lists, cap_cc, cap_cg):
     """For every cell i, the cells j > i and the gel particles within range (see
     :func:`build_lists`), into fixed-capacity rows: ``cc_count[i]`` cells in ``cc_buf[i, :]``,
@@ -170,10 +178,10 @@ def _candidates(cpos, cori, clen, gpos, R, R_gel, skin, use_lists, cap_cc, cap_c
     n = cpos.shape[0]
     m = gpos.shape[0]
     origin, h, shape = grid_for(cpos, clen, R, R_gel, False)
-    h += skin
+    origin, h, shape = _with_skin(origin, h, shape, skin)
     cstart, corder = build_cell_list(cpos, origin, h, shape)
     g_origin, g_h, g_shape = grid_for(cpos, clen, R, R_gel, True)
-    g_h += skin
+    g_origin, g_h, g_shape = _with_skin(g_origin, g_h, g_shape, skin)
     gstart_bins, gorder = build_cell_list(gpos, g_origin, g_h, g_shape)
     cc_count = np.zeros(n, dtype=np.int64)
     cc_buf = np.empty((n, cap_cc), dtype=np.int64)

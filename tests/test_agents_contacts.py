@@ -392,6 +392,35 @@ def test_list_build_threaded_or_with_cut_rows_gives_the_same_lists(monkeypatch):
     brute = sum(1 for i in range(len(cpos)) for j in range(len(cpos)) if i != j
                 and forces._segment_gap2(cpos, cori, clen, i, j) < (2 * P.R + 0.6) ** 2)
     assert d_cc == brute
+    brute = sum(1 for i in range(len(cpos)) for g in range(len(gpos))
+                if forces._point_gap2(*gpos[g], cpos, cori, clen, i) < (P.R + P.R_gel + 0.6) ** 2)
+    assert reference[4].shape[0] == brute
+
+
+def test_lists_hold_the_gel_particles_in_the_skin_band_beyond_the_outermost_cells():
+    # the list search reaches range plus skin beyond the outermost cells on every side: particles
+    # in the skin band past the cells' ends (once missed below the lowest cell: the search grid's
+    # margin was the range alone)
+    from agents import forces
+
+    R, Rg, skin = P.R, P.R_gel, 0.6
+    cpos = np.array([[0.0, 0.0, 1.0], [3.0, 0.5, 1.0]])
+    cori = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    clen = np.array([3.0, 2.0])
+    gap = R + Rg + 0.5 * skin
+    gpos = np.array([[-1.5 - gap, 0.0, 1.0], [4.0 + gap, 0.5, 1.0], [0.0, -gap, 1.0],
+                     [0.0, gap, 1.0], [0.0, 0.0, 1.0 + gap], [0.0, 20.0, 1.0]])
+    mobile = np.arange(len(gpos), dtype=np.int64)
+    expected = [{g for g in range(len(gpos))
+                 if forces._point_gap2(*gpos[g], cpos, cori, clen, i) < (R + Rg + skin) ** 2}
+                for i in range(2)]
+    assert {0, 2, 3, 4} <= expected[0] and 1 in expected[1] and 5 not in expected[0] | expected[1]
+    for parallel in (False, True):
+        lists = forces.build_lists(cpos, cori, clen, gpos, mobile, R, Rg, skin, True,
+                                   parallel=parallel)
+        cg_start, cg_nbr = lists[3], lists[4]
+        for i in range(2):
+            assert set(cg_nbr[cg_start[i]:cg_start[i + 1]]) == expected[i]
 
 
 def test_lists_after_division_hold_every_pair_in_range():

@@ -58,3 +58,29 @@ def test_gel_glass_bond_breaks_at_its_opening_and_stores_gamma_a2():
     sim._debond(np.array([a, b], dtype=np.int64))
     assert not sim.gel.bonded[b]
     assert sim.observe()["debonded_radius_um"] >= np.hypot(*sim.lattice.anchor[b, :2]) - 1e-9
+
+
+def test_release_check_finds_exactly_the_particles_near_a_centre_line():
+    # near_cells prunes bins by their distance: it must give the brute-force answer, including
+    # particles just inside and just outside the distance of the longest cell's ends
+    from agents.gel import near_cells
+
+    rng = np.random.default_rng(5)
+    n, distance = 300, 3.0
+    cpos = rng.uniform([-8, -8, 0.5], [8, 8, 6], size=(n, 3))
+    cori = rng.normal(size=(n, 3))
+    cori /= np.linalg.norm(cori, axis=1)[:, None]
+    clen = rng.uniform(0.5, 3.0, n)
+    clen[0] = 6.0
+    end = cpos[0] + 0.5 * clen[0] * cori[0]
+    gpos = np.vstack([rng.uniform(-16, 16, size=(4000, 3)),
+                      end + (distance - 1e-6) * cori[0], end + (distance + 1e-6) * cori[0]])
+    candidates = np.arange(0, len(gpos), dtype=np.int64)[::-1].copy()
+
+    x = gpos[candidates][:, None, :]
+    s = np.clip(np.einsum("gcd,cd->gc", x - cpos, cori), -0.5 * clen, 0.5 * clen)
+    gap = np.linalg.norm(cpos + s[..., None] * cori - x, axis=2)
+    brute = gap.min(axis=1) < distance
+    got = near_cells(gpos, candidates, cpos, cori, clen, distance)
+    np.testing.assert_array_equal(got, brute)
+    assert 0 < brute.sum() < len(brute) and brute[1]
