@@ -65,9 +65,9 @@ def step_extent(y0, y1, clen, R):
     """Largest displacement from packed state ``y0`` to ``y1`` of any cell end (``|dx| + |dn| (l/2
     + R)``) or gel particle (um), and whether ``y1`` is finite.
 
-    The same bits as the NumPy expression it replaces (row norms summed left to right, NaN
-    propagating), in one pass without the temporaries of the whole state (0.37 -> 0.03 ms at
-    4226 cells).
+    The same bits as ``np.linalg.norm`` of the rows (summed left to right) and ``ndarray.max``
+    (NaN propagating), which the tests hold it to, in one pass without temporaries of the whole
+    state (0.37 ms with NumPy -> ~0.03 ms at 4226 cells).
     """
     n = clen.shape[0]
     finite = True
