@@ -1,0 +1,32 @@
+"""The package's outputs are the ones pinned in tests/data/pinned_outputs.json, bit for bit.
+
+The file was written by ``tests/data/make_pinned_outputs.py`` before the package was reorganised into
+layers; this test recomputes every entry, so a move, rename or clean-up that changes a single digit of a
+CLI result or of a kernel's force fails here.
+"""
+
+import importlib.util
+import json
+import os
+
+import pytest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+spec = importlib.util.spec_from_file_location("make_pinned_outputs",
+                                              os.path.join(HERE, "data", "make_pinned_outputs.py"))
+pinned = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(pinned)
+
+with open(pinned.PINNED) as fh:
+    EXPECTED = json.load(fh)
+
+
+def test_kernel_forces_and_energies_are_the_pinned_bits():
+    assert pinned.kernel_outputs() == EXPECTED["kernels"]
+
+
+@pytest.mark.slow
+def test_cli_json_results_are_the_pinned_bits(tmp_path):
+    got = pinned.cli_outputs(str(tmp_path))
+    for name in pinned.CLI_CALLS:
+        assert got[name] == EXPECTED["cli"][name], name
