@@ -1,6 +1,6 @@
 """Where a cohesive-zone Newton iteration goes (``[mpirun -n 2] python -m benchmarks.cohesive_profile``).
 
-Times the assembly, factorisation and bookkeeping methods of :class:`continuum.blister.Blister` on
+Times the assembly, factorisation and bookkeeping methods of :class:`continuum.fem.blister.Blister` on
 the M = 10, sigma_max = mu path to V = 30 (the fine base reaching r = 30.5, as for V = 1e3), and a
 plain mass matrix on the same mixed space (the cost of inserting 15 x 15 entries a cell).
 """
@@ -16,8 +16,8 @@ import dolfinx.fem.petsc
 import ufl
 from mpi4py import MPI
 
-from continuum.blister import Blister
-from continuum.cohesive import DEFAULT_GRADING, CohesiveBlister, trajectory, volume_path
+from continuum.fem.blister import Blister
+from continuum.fem.cohesive import DEFAULT_GRADING, CohesiveBlister, trajectory, volume_path
 
 TIMED = ("_assemble_tangent", "_solve_tangent", "_assemble_vector", "scalar", "newton")
 

@@ -21,8 +21,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from benchmarks.f_runtime_vs_error import one_path
-from continuum.energy_function import load_default
-from continuum.table import CELLS, NEAR_CELLS, NEAR_X_MAX, extrapolate
+from continuum.model.energy_function import load_default
+from continuum.fem.table import CELLS, NEAR_CELLS, NEAR_X_MAX, extrapolate
 
 
 def dg1_richardson(paths, i):
@@ -43,7 +43,6 @@ def dg1_richardson(paths, i):
 
 def main():
     table = load_default()
-    x_tab = table.x_table
     import csv
 
     with open(table.source) as fh:

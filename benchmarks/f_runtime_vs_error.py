@@ -3,7 +3,7 @@
 Every mesh is walked once through the shipped grid (71 points, x = 1e-4 ... 1e3) on square-cell meshes
 (R_out = cosh(2 pi) = 267.7 r_b, 4 n cells along xi), one path per process, and its wall time recorded.
 A *setting* is a set of meshes of one element family and how they are combined: a single mesh, or the
-extrapolation of the shipped table (continuum.table.extrapolate). For each setting:
+extrapolation of the shipped table (continuum.fem.table.extrapolate). For each setting:
 
 * runtime: the serial sum of its paths and the wall time on 2 ranks (longest-first schedule of its
   paths, as ``mpirun -n 2 biofilm f-table`` does);
@@ -22,11 +22,10 @@ import json
 import os
 import subprocess
 import sys
-import time
 
 import numpy as np
 
-from continuum.table import ELEMENTS, _schedule, extrapolate, default_x
+from continuum.fem.table import _schedule, extrapolate, default_x
 
 FAMILIES = {"TH": "taylor-hood", "P2+/P1disc": "p2+p1disc", "P2/P1disc": "p2p1disc"}
 PATHS = {"TH": (4, 5, 6, 7, 8, 9), "P2+/P1disc": (8, 10, 12, 16, 20, 24), "P2/P1disc": (16, 24, 32)}
@@ -59,7 +58,7 @@ def one_path(family, n, x_max=None):
     path = os.path.join(CACHE, f"{FAMILIES[family]}-{n}{suffix}.json")
     xs = "np.logspace(-4, 3, 71)" + ("" if x_max is None else f"[np.logspace(-4, 3, 71) <= {x_max!r}]")
     if not os.path.exists(path) or "--fresh" in sys.argv:
-        code = ("import json, sys, time; from continuum.table import fem_path, ELEMENTS; "
+        code = ("import json, sys, time; from continuum.fem.table import fem_path, ELEMENTS; "
                 "from meshes.blister import square_R_out; import numpy as np; "
                 f"t = time.perf_counter(); rows, fail = fem_path({xs}, 0, "
                 f"R_out=square_R_out(4), cells_per_quarter={n}, xi_cells={4 * n}, "

@@ -1,7 +1,7 @@
 """Direct solvers for the bordered Newton of the blister: wall time of one 71-point path.
 
 P2+bubble / P1disc, 12 cells a quarter, square cells (R_out = cosh 2 pi), x = 1e-4 ... 1e3 (the shipped
-table's grid); MUMPS LU (the default of continuum.solvers), MUMPS LU with METIS ordering, MUMPS LDL^T
+table's grid); MUMPS LU (the default of continuum.fem.solvers), MUMPS LU with METIS ordering, MUMPS LDL^T
 (``Blister(factorization="ldlt")``, what the table uses) with AMD and METIS ordering, UMFPACK and
 SuperLU. The symbolic factorisation is reused across Newton steps in every case (same nonzero
 pattern). Prints seconds and f at x = 1 and 1000 (all agree to the Newton tolerance).
@@ -15,7 +15,7 @@ import sys
 
 CODE = r"""
 import sys, time, numpy as np
-from continuum.blister import Blister
+from continuum.fem.blister import Blister
 from meshes.blister import square_R_out
 mode, n = sys.argv[1], int(sys.argv[2])
 pb = Blister(level=0, cells_per_quarter=n, R_out=square_R_out(4), xi_cells=4 * n, pressure="dg1",

@@ -11,11 +11,11 @@ reason), cutbacks and the largest Newton iteration count of any point. Prints a 
 
 import numpy as np
 
-from continuum.table import fem_path
+from continuum.fem.table import fem_path
 
 
 def shipped():
-    from continuum.table import ELEMENTS, default_x
+    from continuum.fem.table import ELEMENTS, default_x
     from meshes.blister import square_R_out
 
     xs = default_x(1e-4, 1e3, 71)

@@ -16,7 +16,7 @@ import time
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from continuum.table import ELEMENTS, fem_path
+from continuum.fem.table import ELEMENTS, fem_path
 from meshes.blister import square_R_out
 
 

@@ -1,6 +1,6 @@
 """Benchmark: the 100 x 100 regime map (``python benchmarks/growth_map.py``).
 
-Prints (1) the in-process time of :func:`continuum.regimes.regime_map` after the Numba kernel is
+Prints (1) the in-process time of :func:`continuum.model.regimes.regime_map` after the Numba kernel is
 compiled/loaded from cache, (2) the wall time of ``biofilm regime-map`` end to end (process start,
 imports, cached kernel, CSV and PNG), serial and under ``mpirun -n 2``.
 """
@@ -12,8 +12,8 @@ import sys
 import tempfile
 import time
 
-from continuum import regimes
-from continuum.energy_function import load_default
+from continuum.model import regimes
+from continuum.model.energy_function import load_default
 
 
 def wall(cmd, env):

@@ -7,8 +7,8 @@ Prints the median and best wall time over many runs after a warm-up, per integra
 import statistics
 import time
 
-from continuum import growth
-from continuum.energy_function import load_default
+from continuum.model import growth
+from continuum.model.energy_function import load_default
 
 CASES = [(0.1, 0.18), (0.1, 1.0), (0.1, 8.0), (1e-3, 1e3), (10.0, 10.0), (0.0, 10.0)]
 

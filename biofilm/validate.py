@@ -6,6 +6,8 @@ and exits with status 2, so the API and the command line report bad input identi
 
 import math
 
+__all__ = ["finite", "positive", "non_negative", "in_range", "integer", "choice"]
+
 
 def finite(name, value):
     """Return ``float(value)`` or raise ValueError if it is not a finite number."""

@@ -26,6 +26,8 @@ import numpy as np
 from meshes._gmsh import session
 from meshes.cache import cached_msh
 
+__all__ = ["blister_msh", "square_R_out", "oblate_map", "cells_along", "describe"]
+
 DELAMINATED, BONDED, AXIS, FAR = 1, 2, 3, 4
 TAGS = {"delaminated": DELAMINATED, "bonded": BONDED, "axis": AXIS, "far": FAR}
 

@@ -11,6 +11,8 @@ import os
 import pathlib
 import tempfile
 
+__all__ = ["cache_dir", "key", "cached_msh"]
+
 
 def cache_dir():
     """The directory that holds cached meshes (created on demand)."""

@@ -7,6 +7,8 @@ Used by the Lame smoke test of the dolfinx stack. Physical tags: cells 1; facets
 from meshes.cache import cached_msh
 from meshes._gmsh import session
 
+__all__ = ["hollow_sphere_msh"]
+
 INNER, OUTER, AXIS, SYMMETRY = 1, 2, 3, 4
 TAGS = {"inner": INNER, "outer": OUTER, "axis": AXIS, "symmetry": SYMMETRY}
 

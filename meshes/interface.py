@@ -20,6 +20,8 @@ import math
 from meshes._gmsh import session
 from meshes.cache import cached_msh
 
+__all__ = ["interface_msh"]
+
 DEFECT, INTERFACE, AXIS, FAR = 1, 2, 3, 4
 TAGS = {"defect": DEFECT, "interface": INTERFACE, "axis": AXIS, "far": FAR}
 

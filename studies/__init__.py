@@ -7,6 +7,6 @@
 * ``studies.ode_convergence`` -- Euler's first order and the runtime-against-error comparison of
   Euler and the adaptive integrator.
 
-They use only the public API (``continuum``, ``biofilm.mainjob``) and the shipped FEM table, and
+They use only the public API (``continuum``, ``continuum.model.agarose``) and the shipped FEM table, and
 write figures and CSV under ``out/studies/`` (``--out-dir`` to change).
 """

@@ -5,7 +5,7 @@
 For each gel the agent model (:mod:`agents`) grows a colony from one cell to ``2**G`` cells under the
 particle gel; its time series gives the basal radius r_b, the contact angle theta and the biofilm
 volume V (sum of the cell volumes). The agent parameters are mapped onto the dimensionless groups
-of the growth model eq. (14) (:mod:`continuum.parameters`):
+of the growth model eq. (14) (:mod:`continuum.model.parameters`):
 
 * gel stiffness -> mu: the particle gel is an isotropic lattice with Poisson's ratio 1/4, so
   ``mu = E / (2 (1 + 1/4)) = E / 2.5`` (docs/agents.md, "Gel particles");
@@ -36,9 +36,9 @@ import numpy as np
 
 from agents.params import N_PER_M, PA_S_PER_M, AgentParams
 from agents.simulation import Simulation
-from continuum import growth
-from continuum.energy_function import load_default
-from continuum.parameters import agarose_modulus, friction_number, modulus_number
+from continuum.model import growth
+from continuum.model.energy_function import load_default
+from continuum.model.parameters import agarose_modulus, friction_number, modulus_number
 
 HOUR = 3600.0
 UM = 1.0e-6

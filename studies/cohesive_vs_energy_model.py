@@ -1,7 +1,7 @@
 """Cohesive-zone trajectories against the energy model (``python -m studies.cohesive_vs_energy_model``).
 
 For H = 0 the energy model grows the biofilm quasi-statically along the Griffith balance eq. (15)
-with the shipped f table. The cohesive-zone model (continuum.cohesive) has no such balance: r_b is
+with the shipped f table. The cohesive-zone model (continuum.fem.cohesive) has no such balance: r_b is
 wherever the interface broke. As sigma_max grows at fixed Gamma (fixed M) the cohesive length
 l_c = 4 Gamma / sigma_max^2 shrinks and the cohesive r_b(V) must approach the energy model's.
 
@@ -17,16 +17,15 @@ Writes ``summary.json``, ``trajectories.csv`` and ``cohesive_vs_energy_model.png
 
 import argparse
 import json
-import math
 import os
 import time
 
 import numpy as np
 from mpi4py import MPI
 
-from continuum.cohesive import delaminate
-from continuum.growth import onset_volume, quasi_static_radius, write_csv_atomic
-from continuum.regimes import save_figure
+from continuum.fem.cohesive import delaminate
+from biofilm.files import save_figure, write_csv_atomic
+from continuum.model.growth import quasi_static_radius
 
 SIGMAS = (0.5, 1.0, 2.0)
 M_DELAMINATION = 10.0

@@ -11,8 +11,8 @@ import os
 
 import numpy as np
 
-from biofilm import mainjob
-from continuum.energy_function import load_default
+from continuum.model import agarose
+from continuum.model.energy_function import load_default
 
 
 def main(argv=None):
@@ -21,10 +21,10 @@ def main(argv=None):
     parser.add_argument("--n", type=int, default=60, help="agarose concentrations")
     args = parser.parse_args(argv)
     ef = load_default()
-    percents = np.geomspace(*mainjob.AGAROSE_RANGE, args.n)
-    sweep = mainjob.contact_angle_sweep(percents, cells=(1e3, 1e4, 3e4), ef=ef)
+    percents = np.geomspace(*agarose.AGAROSE_RANGE, args.n)
+    sweep = agarose.contact_angle_sweep(percents, cells=(1e3, 1e4, 3e4), ef=ef)
     os.makedirs(args.out_dir, exist_ok=True)
-    mainjob.plot_contact_angle(sweep, os.path.join(args.out_dir, "contact_angle_vs_agarose.png"))
+    agarose.plot_contact_angle(sweep, os.path.join(args.out_dir, "contact_angle_vs_agarose.png"))
     with open(os.path.join(args.out_dir, "contact_angle_vs_agarose.csv"), "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["strain", "cells", "agarose_percent", "M", "H", "regime", "theta_deg"])

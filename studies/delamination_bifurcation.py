@@ -2,13 +2,13 @@
 
 The energy model predicts a smooth passage from dome (cavitation) to lens (delamination) as M or V
 grows. Its authors name two possible causes of a bifurcation that the model lacks; both are tested
-here with continuum.cohesive, and reported whichever way they come out:
+here with continuum.fem.cohesive, and reported whichever way they come out:
 
 1. **Hysteretic initiation.** A defect edge that is harder to open than the rest of the interface
    (toughness raised by a factor A within a distance ell of r = r_i) must be overcome at a larger
    volume; past it the front meets the ordinary interface with too much energy at hand, and under
    volume control it can only jump (a snap-through). Newton meets one either as a step that fails
-   at any size (:meth:`continuum.cohesive.CohesiveBlister.relax_to` crosses it) or as a step that
+   at any size (:meth:`continuum.fem.cohesive.CohesiveBlister.relax_to` crosses it) or as a step that
    converges past the jump, which shows as work the gel and the interface do not hold (recorded as
    a stepped-over jump with its released energy). The study sweeps M and records every jump of r_b
    and of the contact angle.
@@ -31,10 +31,10 @@ import time
 import numpy as np
 from mpi4py import MPI
 
-from continuum.blister import ConvergenceError
-from continuum.cohesive import CohesiveBlister, default_fine_radius, trajectory, volume_path
-from continuum.growth import quasi_static_radius, write_csv_atomic
-from continuum.regimes import save_figure
+from biofilm.errors import ConvergenceError
+from continuum.fem.cohesive import CohesiveBlister, default_fine_radius, trajectory, volume_path
+from biofilm.files import save_figure, write_csv_atomic
+from continuum.model.growth import quasi_static_radius
 
 
 def tough_edge(A, ell):

@@ -10,7 +10,7 @@ import os
 
 import numpy as np
 
-from continuum.energy_function import load_default
+from continuum.model.energy_function import load_default
 
 
 def main(out="out/energy_function.png"):

@@ -17,15 +17,15 @@ import time
 
 import numpy as np
 
-from continuum import fit, parameters
-from continuum.growth import write_csv_atomic
+from continuum.model import fit, parameters
+from biofilm.files import write_csv_atomic
 
 TRUTH = {"r_i": parameters.R_I_SEED, "Gamma": parameters.GAMMA_SEED,
          "eta": {"wt": parameters.ETA_WILD_TYPE, "mutant": 0.0}}
 
 
 def make_data(n=50, sigma_deg=2.0, seed=0, ef=None):
-    """``n`` synthetic biofilms (half per group) as a :class:`continuum.fit.Dataset`."""
+    """``n`` synthetic biofilms (half per group) as a :class:`continuum.model.fit.Dataset`."""
     rng = np.random.default_rng(seed)
     groups = np.array(["wt", "mutant"])[np.arange(n) % 2]
     pct = np.exp(rng.uniform(math.log(0.1), math.log(3.0), n))
@@ -54,7 +54,7 @@ def main(argv=None):
     parser.add_argument("--bootstrap", type=int, default=0)
     parser.add_argument("--repeat", type=int, default=1, help="time the fit this many times")
     args = parser.parse_args(argv)
-    from continuum.energy_function import load_default
+    from continuum.model.energy_function import load_default
 
     ef = load_default()
     data = make_data(args.n, args.sigma_deg, args.seed, ef)

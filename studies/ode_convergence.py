@@ -12,9 +12,9 @@ import time
 
 import numpy as np
 
-from continuum import growth
-from continuum.energy_function import load_default
-from continuum.regimes import save_figure
+from continuum.model import growth
+from continuum.model.energy_function import load_default
+from biofilm.files import save_figure
 
 #: (H, M) of the measured cases: moderate friction, stiff small friction, friction-dominated.
 CASES = [(0.1, 1.0), (1e-2, 100.0), (10.0, 10.0)]

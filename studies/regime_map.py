@@ -8,11 +8,10 @@ cavitation, 2/5, 2/7 and 1/5 branches), with ``regime_map.csv``.
 import argparse
 import os
 
-import numpy as np
 
-from continuum import growth, regimes
-from continuum.energy_function import load_default
-from continuum.regimes import save_figure
+from continuum.model import growth, regimes
+from continuum.model.energy_function import load_default
+from biofilm.files import save_figure
 
 #: (label, H, M, V_max, expected exponent) of the representative runs.
 CASES = [

@@ -1,0 +1,91 @@
+"""``biofilm delaminate``: a cohesive-zone delamination trajectory r_b(V) from the finite-element model."""
+
+import os
+import sys
+
+from mpi4py import MPI
+
+from continuum.fem.cohesive import DEFAULT_GRADING, DEFAULT_LEVEL, DEFAULT_SIGMA_MAX, OPENED, delaminate
+
+
+def configure(parser):
+    """Options of ``biofilm delaminate``."""
+    parser.add_argument("--M", type=float, required=True,
+                        help="modulus number 3 mu r_i / (2 pi Gamma)")
+    parser.add_argument("--V-max", type=float, default=1e3, help="final volume / r_i^3 (default 1e3)")
+    parser.add_argument("--sigma-max", type=float, default=DEFAULT_SIGMA_MAX,
+                        help=f"interface strength / mu (default {DEFAULT_SIGMA_MAX})")
+    parser.add_argument("--nu", type=float, default=0.5, help="Poisson ratio (default 0.5)")
+    parser.add_argument("--level", type=int, default=DEFAULT_LEVEL,
+                        help=f"mesh level: base cells min(0.08, l_c/2.5) / 2^level (default {DEFAULT_LEVEL})")
+    parser.add_argument("--opened", choices=OPENED, default="damage",
+                        help="where the pressure acts on the interface (default damage)")
+    parser.add_argument("--pressure", choices=("continuous", "dg0", "dg1"), default="continuous",
+                        help="pressure space: continuous (Taylor-Hood, default), dg0 or dg1")
+    parser.add_argument("--h-min", type=float, default=None,
+                        help="base cell size / r_i, overriding --level (paths on which nothing breaks)")
+    parser.add_argument("--grading", type=float, default=DEFAULT_GRADING,
+                        help="growth of the gel's cell size per unit distance from the fine base, "
+                             f"in (0, 1] (default {DEFAULT_GRADING})")
+    parser.add_argument("--V-start", type=float, default=1e-2, help="first output volume (default 1e-2)")
+    parser.add_argument("--per-decade", type=int, default=8, help="output volumes per decade (default 8)")
+    parser.add_argument("--out", default=None, help="write the trajectory CSV here (atomic)")
+    parser.add_argument("--profile", metavar="CSV", default=None,
+                        help="write the deformed base at V-max (R, r, z, kappa/delta_c) to CSV")
+    parser.add_argument("--save-fields", metavar="DIR", default=None,
+                        help="write the final displacement and history to DIR/delamination.pvd")
+
+
+def run(args):
+    """Run :func:`continuum.fem.cohesive.delaminate` from parsed arguments."""
+    for name in ("out", "profile"):
+        value = getattr(args, name)
+        if value is not None and not value.endswith(".csv"):
+            raise ValueError(f"--{name} must name a .csv file, got {value!r}")
+    comm = MPI.COMM_WORLD
+    bar = None
+    if comm.rank == 0 and sys.stderr.isatty():
+        from tqdm import tqdm
+
+        bar = tqdm(desc="delaminate", unit="V", file=sys.stderr)
+    problems = []
+
+    def progress(sample):
+        if bar is not None:
+            bar.set_postfix(V=f"{sample.V:.3g}", r_b=f"{sample.r_b:.3f}")
+            bar.update()
+
+    try:
+        result = delaminate(args.M, args.V_max, args.sigma_max, args.nu, args.level, args.opened,
+                            V_start=args.V_start, per_decade=args.per_decade,
+                            pressure=args.pressure, h_min=args.h_min, grading=args.grading,
+                            comm=comm,
+                            progress=progress,
+                            problem_out=problems if (args.save_fields or args.profile) else None)
+    finally:
+        if bar is not None:
+            bar.close()
+    if args.out and comm.rank == 0:
+        result.write_csv(args.out)
+    if args.profile:
+        from biofilm.files import write_csv_atomic
+
+        rows = problems[0].profile()
+        if comm.rank == 0:
+            write_csv_atomic(args.profile, [f"# biofilm delaminate: deformed base at V={args.V_max!r}; "
+                                            "units r_i"], ["R", "r", "z", "kappa_over_delta_c"], rows)
+    if args.save_fields:
+        from continuum.fem import _dolfinx as dfx
+
+        problem = problems[0]
+        os.makedirs(args.save_fields, exist_ok=True)
+        u = problem.w.sub(0).collapse()
+        u.name = "displacement"
+        dfx.write_fields(os.path.join(args.save_fields, "delamination.pvd"), problem.mesh,
+                         {"displacement": u, "kappa": problem.kappa})
+    summary = result.summary()
+    if args.out:
+        summary["csv"] = args.out
+    if args.profile:
+        summary["profile"] = args.profile
+    return summary

@@ -1,0 +1,782 @@
+"""Cohesive-zone delamination: the basal radius r_b(V) emerges from the finite-element model.
+
+The gel, its neo-Hookean energy, the volume constraint with the pressure as multiplier and the
+bordered Newton solver are those of :class:`continuum.fem.blister.Blister`; this module changes only the
+base. Outside the initial defect (r > r_i) the gel is held to the glass not by a clamp but by a
+traction–separation law, so the crack front is wherever the law says the interface has broken.
+
+Units: lengths r_i, stresses mu, energies mu r_i^3. The fracture energy follows from the modulus
+number M = 3 mu r_i / (2 pi Gamma) of eq. (14):  Gamma / (mu r_i) = 3 / (2 pi M).
+
+Traction–separation law (cubic, mixed mode, irreversible)
+    opening        delta_n = u_z (lift-off), delta_t = u_r (slip); the glass is rigid and at rest;
+    effective      lambda = sqrt(<delta_n>_+^2 + beta^2 delta_t^2)        (beta = 1: mode-blind);
+    envelope       t(k) = (27/4) sigma_max s (1 - s)^2,  s = k / delta_c,  for k < delta_c, else 0,
+                   so the peak is sigma_max at k = delta_c / 3 and the area Gamma = (9/16) sigma_max
+                   delta_c; phi(k) = int_0^k t is its potential and S(k) = t(k) / k its secant;
+    history        kappa = max(kappa_hist, lambda),  kappa_hist the largest lambda reached so far;
+    energy density psi(lambda; kappa) = phi(kappa) - S(kappa) kappa^2 / 2 + S(kappa) lambda^2 / 2:
+                   for lambda = kappa it is phi (loading); below it the damaged spring unloads
+                   linearly to the origin and D = phi(kappa) - S(kappa) kappa^2 / 2 is dissipated;
+    contact        K0 <delta_n>_-^2 / 2 with K0 = S(0) (the gel does not enter the glass; the normal
+                   stiffness is continuous through delta_n = 0 and contact never damages).
+
+Why this law: (i) the traction vanishes at the finite opening delta_c, so "r_b = where the cohesive
+traction has vanished" is a sharp definition; (ii) the envelope is C1 (no corner at the peak, zero
+slope where it ends) and psi is C1 across loading/unloading, which is what Newton needs: a bilinear
+law (corners at the peak and at delta_f) was tried first and made Newton cycle between branches at
+the onset of delamination (12-iteration failures down to volume steps of 1e-4 at M = 10, sigma_max =
+mu, level 0); (iii) as sigma_max grows at fixed Gamma the cohesive length l_c = E* Gamma /
+sigma_max^2 (E* = 4 mu, plane-strain modulus at nu = 1/2) and the compliance of the intact interface
+(1 / K0 = 4 delta_c / (27 sigma_max)) both vanish, so the model tends to the clamped, sharp-crack
+energy model. An exponential law never fully breaks (no sharp r_b).
+
+Where the interface has "opened" the biofilm fills the gap, so the pressure acts there too: the
+cavity volume is V(u) = int_defect + int_interface chi, with the opened indicator chi a continuous
+function of the current kappa (so V(u) is differentiated with everything else and the tangent stays
+the exact Hessian of the Lagrangian; why not a 0/1 switch or a lagged chi: :func:`opened_indicator`).
+Three definitions are offered, from the earliest to the latest: ``"damage"`` (chi = 1 - S / K0 =
+s (2 - s), s = kappa / delta_c, the secant damage; default, the smoothest for Newton), ``"opening"``
+(chi = s) and ``"softening"`` (chi rises smoothly from 0 at the peak traction, s = 1/3, to 1 where the
+traction is gone, s = 1). A later start (from s = 2/3) makes Newton fail at the onset: because V(u)
+depends on chi(kappa(u)), the pressure also acts on the interface with a traction of order
+P s chi'(s), which for a steep chi exceeds sigma_max when P ~ sigma_max.
+"""
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+import ufl
+import dolfinx
+from mpi4py import MPI
+
+from biofilm import validate
+from continuum.fem.blister import Blister, cavity_volume
+from meshes.interface import AXIS, DEFECT, INTERFACE, interface_msh
+
+__all__ = ["fracture_energy", "cohesive_length", "critical_opening", "CubicLaw",
+           "effective_opening_squared", "envelope", "interface_energy_density", "opened_indicator",
+           "CohesiveBlister", "Sample", "volume_path", "trajectory", "default_fine_radius",
+           "Delamination", "delaminate"]
+
+# Where the biofilm pressure acts on the interface, as chi(s), s = kappa / delta_c (module docstring).
+OPENED_RAMP_START = {"damage": None, "opening": 0.0, "softening": 1.0 / 3.0}
+OPENED = tuple(OPENED_RAMP_START)
+DEFAULT_SIGMA_MAX = 1.0  # units of mu
+DEFAULT_LEVEL = 0
+CONTACT_STIFFNESS = 100.0  # floor of the compression penalty, mu / r_i
+# Base cell size at level 0: min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH), halved per level.
+# Measured (M = 10, sigma_max = mu, to V = 1e3; docs/benchmarks.md): r_b of l_c / 2.5 differs from
+# that of l_c / 10 by at most 5.4e-3 along the whole path (l_c / 5: 2e-4), at a quarter of the dofs
+# and 0.34 of the CPU time, so level 0 is the coarse one and the finer levels are the check.
+H_LEVEL0 = 0.08  # units of r_i
+# Start of the pseudo-viscosity of relax_to, in units of the intact stiffness K0. Measured (M = 10,
+# sigma_max = mu, level 0, from V = 1 to 1.2 on a stable path): c = K0 creeps, 126 pseudo-steps, and
+# stops 0.3 % short of r_b from plain Newton; c = 0.004 K0 takes 4 pseudo-steps, 0.01 K0 5. Too small a c is caught by
+# Newton failing, after which c is raised fourfold.
+RELAX_VISCOSITY = 0.01
+# MUMPS LDL^T of the symmetric bordered tangent (every term derives from one energy): half the
+# flops of LU; with OpenBLAS 0.10 s against 0.14 s per factorisation at 22 531 dofs (M = 10,
+# level 0, r_fine 30.5; 2026-12-15), same path to 1e-12.
+DEFAULT_FACTORIZATION = "ldlt"
+CELLS_PER_COHESIVE_LENGTH = 2.5
+# Volume factors of the Newton steps that try to jump past a snap-through relax_to cannot cross.
+STEP_OVER_FACTORS = (1.05, 1.1, 1.25, 1.5, 2.0)
+# Growth of the gel's cell size per unit distance from the fine base (meshes.interface_msh).
+# Measured (M = 10, sigma_max = mu, level 0, to V = 1e3, mpirun -n 2, 2026-12-15; docs/benchmarks.md):
+# 0.5 against 0.25 has 42 % fewer cells (2769 against 4746), 233 s against 401 s, r_b within
+# 6.3e-3 along the path (about one base cell; the level study's l_c / 2.5 against l_c / 10 is
+# 5.4e-3), energy balance 2.4e-3 against 1.1e-3; 1.0 saves only 10 % more (211 s) at 7.0e-3.
+DEFAULT_GRADING = 0.5
+
+
+def fracture_energy(M):
+    """Gamma / (mu r_i) = 3 / (2 pi M), the definition of M in eq. (14) solved for Gamma."""
+    return 3.0 / (2.0 * math.pi * validate.positive("M", M))
+
+
+def cohesive_length(Gamma, sigma_max, nu=0.5):
+    """l_c = E* Gamma / sigma_max^2 with E* = 2 mu / (1 - nu) (units of r_i, mu = 1)."""
+    return 2.0 / (1.0 - nu) * Gamma / sigma_max**2
+
+
+def critical_opening(gamma, sigma_max):
+    """delta_c = 16 Gamma / (9 sigma_max): where the cubic envelope's traction vanishes
+    (Gamma = (9/16) sigma_max delta_c). Works on floats, arrays and UFL expressions."""
+    return 16.0 * gamma / (9.0 * sigma_max)
+
+
+@dataclasses.dataclass(frozen=True)
+class CubicLaw:
+    """Cubic mixed-mode traction–separation law (module docstring), units of mu and r_i.
+
+    Parameters
+    ----------
+    Gamma : float
+        Fracture energy (area under the traction envelope).
+    sigma_max : float
+        Strength (peak traction).
+    beta : float
+        Weight of the tangential opening in the effective opening.
+    """
+
+    Gamma: float
+    sigma_max: float
+    beta: float = 1.0
+
+    def __post_init__(self):
+        validate.positive("Gamma", self.Gamma)
+        validate.positive("sigma_max", self.sigma_max)
+        if not (math.isfinite(self.beta) and self.beta >= 0.0):
+            raise ValueError(f"beta must be finite and >= 0, got {self.beta!r}")
+
+    @property
+    def delta_c(self):
+        """Opening at which the traction vanishes, 16 Gamma / (9 sigma_max)."""
+        return critical_opening(self.Gamma, self.sigma_max)
+
+    @property
+    def K0(self):
+        """Initial (intact) stiffness S(0) = 27 sigma_max / (4 delta_c)."""
+        return 27.0 * self.sigma_max / (4.0 * self.delta_c)
+
+
+def effective_opening_squared(u, beta):
+    """lambda^2 = <u_z>_+^2 + beta^2 u_r^2 on the base z = 0 (the glass is at rest).
+
+    Written as u_z^2 - <u_z>_-^2: the same value, but at u_z = 0 exactly (every node of the base at
+    the undeformed start) UFL differentiates the conditional on one side only, and with <u_z>_+^2
+    that side has no normal stiffness, so Newton's first step saw a base free to move vertically
+    (46 iterations with cutbacks for the first volume step at level 0, M = 10).
+    """
+    return u[1] ** 2 - ufl.min_value(u[1], 0.0) ** 2 + beta**2 * u[0] ** 2
+
+
+def envelope(kappa, gamma, law):
+    """(phi, S): potential and secant stiffness t / kappa of the cubic envelope at opening kappa.
+
+    ``gamma`` is the local fracture energy (a UFL expression: Gamma times a field for random
+    toughness); delta_c scales with it at fixed sigma_max.
+    """
+    delta_c = critical_opening(gamma, law.sigma_max)
+    s = ufl.min_value(kappa / delta_c, 1.0)
+    c = 27.0 / 4.0 * law.sigma_max
+    phi = c * delta_c * (s**2 / 2 - 2 * s**3 / 3 + s**4 / 4)
+    S = c / delta_c * (1 - s) ** 2
+    return phi, S
+
+
+def interface_energy_density(u, kappa_hist, gamma, law):
+    """(psi, dissipated density, kappa) of the irreversible law at the current u (module docstring)."""
+    lam2 = effective_opening_squared(u, law.beta)
+    # The shift keeps the derivative of sqrt finite at lambda = 0 (the undeformed start); it adds
+    # phi(1e-12 delta_c) ~ 1e-24 Gamma per unit area.
+    delta_c = critical_opening(gamma, law.sigma_max)
+    lam = ufl.sqrt(lam2 + (1e-12 * delta_c) ** 2)
+    kappa = ufl.max_value(kappa_hist, lam)
+    phi, S = envelope(kappa, gamma, law)
+    dissipated = phi - 0.5 * S * kappa**2
+    K0 = 27.0 * law.sigma_max / (4.0 * delta_c)
+    # At least CONTACT_STIFFNESS mu / r_i: a weak, tough interface (M = 0.01, sigma_max = mu has
+    # K0 = 0.08) would otherwise let the gel sink deep into the glass.
+    contact = 0.5 * ufl.max_value(K0, CONTACT_STIFFNESS) * ufl.min_value(u[1], 0.0) ** 2
+    return dissipated + 0.5 * S * lam2 + contact, dissipated, kappa
+
+
+def opened_indicator(kappa, gamma, law, opened):
+    """chi in [0, 1]: where the biofilm fills the gap (see module docstring).
+
+    chi is a continuous function of the current kappa = max(kappa_hist, lambda(u)). Two cheaper
+    variants were measured and rejected (M = 10, sigma_max = mu, level 0, to V = 3): a 0/1
+    indicator switches the pressure on over a node's whole support at once, and Newton then
+    cycles at the first broken node even for volume steps of 1e-4; chi frozen at the last step's
+    history lags the front and loses energy to first order in the step (work - stored energy
+    1.2 %, 6 %, 8 % of the work for steps of 2 %, 10 %, 30 % in V).
+    """
+    s = ufl.min_value(kappa / critical_opening(gamma, law.sigma_max), 1.0)
+    start = OPENED_RAMP_START[opened]
+    if start is None:
+        return 1.0 - (1.0 - s) ** 2
+    ramp = ufl.max_value(s - start, 0.0) / (1.0 - start)
+    return ramp if start == 0.0 else ramp**2 * (3.0 - 2.0 * ramp)  # smoothstep: no corners
+
+
+class CohesiveBlister(Blister):
+    """The volume-controlled gel of :class:`Blister` on a cohesive interface (module docstring).
+
+    Parameters
+    ----------
+    M : float
+        Modulus number 3 mu r_i / (2 pi Gamma).
+    sigma_max : float
+        Interface strength in units of mu.
+    r_fine : float
+        End of the fine part of the base mesh (units of r_i); choose above the largest r_b expected.
+    level : int
+        Refinement level: the base cell size is min(0.08, l_c / 2.5) / 2^level.
+    nu : float
+        Poisson ratio (0.5 or [0.3, 0.5)).
+    opened : {"damage", "opening", "softening"}
+        Definition of the part of the interface on which the pressure acts.
+    beta : float
+        See :class:`CubicLaw`.
+    toughness : callable, optional
+        Multiplier of Gamma as a function of r (numpy array in, array out), for random toughness.
+    R_out_factor : float
+        The gel is truncated at R_out = R_out_factor * r_fine.
+    pressure : {"continuous", "dg0", "dg1"}
+        Pressure space of :class:`Blister` (Taylor-Hood by default).
+    h_min : float, optional
+        Base cell size, overriding the level rule (for a path on which nothing breaks, where the
+        process zone need not be resolved).
+    grading : float
+        Growth of the cell size per unit distance from the fine base, in (0, 1].
+    factorization : {"lu", "ldlt"}
+        MUMPS factorisation of the bordered tangent (symmetric: every term derives from one energy).
+    """
+
+    # Points of the base that switch between loading and unloading make Newton's convergence
+    # linear for a few iterations while the front moves; 25 lets a step finish instead of cutting back.
+    max_newton_iterations = 25
+    #: A converged step whose energy gap grows by more than this fraction of the work is a jump.
+    #: Measured (level 0, grading 0.5, 2026-12-15): stable steps of the uniform M = 10 path to V = 30
+    #: open at most 6.7e-4 (and close up to 1.4e-3); the two jumps of random-Gamma seed 0 (M = 1)
+    #: open 6.5e-3 and 7.8e-2. With 3e-3 the sub-threshold steps of random seed 1 added up to an
+    #: energy-balance error of 1.02e-2; 2e-3 gives 6.7e-3 (same final r_b and angle).
+    jump_tolerance = 2e-3
+    #: Steps (in ln V) down to which a step that opens such a gap is refined before it counts as a jump.
+    jump_min_step = 0.01
+
+    def __init__(self, M, sigma_max=DEFAULT_SIGMA_MAX, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
+                 opened="damage", beta=1.0, toughness=None,
+                 R_out_factor=50.0, pressure="continuous", h_min=None, grading=DEFAULT_GRADING,
+                 factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD):
+        self.M = validate.positive("M", M)
+        self.law = CubicLaw(fracture_energy(M), validate.positive("sigma_max", sigma_max), beta)
+        self.opened = validate.choice("opened", opened, OPENED)
+        self.r_fine = float(r_fine)
+        if not (math.isfinite(self.r_fine) and self.r_fine > 1.0):
+            raise ValueError(f"r_fine must be > 1, got {r_fine!r}")
+        self.cohesive_length = cohesive_length(self.law.Gamma, self.law.sigma_max,
+                                               0.5 if nu == 0.5 else nu)
+        level = validate.integer("level", level, minimum=0)
+        if h_min is None:
+            h_min = min(H_LEVEL0, self.cohesive_length / CELLS_PER_COHESIVE_LENGTH) / 2.0**level
+        self.h_min = validate.positive("h_min", h_min)
+        self.grading = validate.positive("grading", grading)
+        if self.grading > 1.0:
+            raise ValueError(f"grading must lie in (0, 1], got {grading!r}")
+        self._toughness = toughness
+        super().__init__(level=level, R_out=R_out_factor * self.r_fine, nu=nu, pressure=pressure,
+                         factorization=factorization, comm=comm)
+        self._forms["interface"] = dolfinx.fem.form(self._interface_energy)
+        self._forms["dissipated"] = dolfinx.fem.form(self._dissipated)
+        self.work = 0.0
+        self.energy_released = 0.0  # by snap-throughs: crossed with relax_to or stepped over
+        self.jumps = []  # unstable jumps Newton stepped over (_accept_step)
+        self._last_dV = 0.0
+        self._gap = 0.0
+        self._last_VP = (0.0, 0.0, None)  # (V, P, dP/dV) of the last step; the rest state is linear
+
+    # -- Blister hooks --------------------------------------------------------------------------
+    def _mesh_file(self, cells_per_quarter, geometry_order):
+        return interface_msh(self.h_min, self.r_fine, self.R_out, grading=self.grading)
+
+    def _clamped_boundaries(self):
+        return ((AXIS, (0,)),)
+
+    def _boundary_forms(self, u, R, ds):
+        # The history lives on the nodes of the displacement's scalar space: the nodal opening is
+        # read straight off the displacement dofs, and the nodal maximum is interpolated between.
+        self.Q, self._uz_dofs = self.W.sub(0).sub(1).collapse()
+        Qr, self._ur_dofs = self.W.sub(0).sub(0).collapse()
+        if not np.array_equal(self.Q.tabulate_dof_coordinates(), Qr.tabulate_dof_coordinates()):
+            raise RuntimeError("displacement components have different dof layouts")
+        self._uz_dofs, self._ur_dofs = np.asarray(self._uz_dofs), np.asarray(self._ur_dofs)
+        self.kappa = dolfinx.fem.Function(self.Q, name="kappa")
+        self.gamma = dolfinx.fem.Function(self.Q, name="Gamma")
+        r_nodes = self.Q.tabulate_dof_coordinates()[:, 0]
+        multiplier = np.ones_like(r_nodes) if self._toughness is None else np.asarray(
+            self._toughness(r_nodes), dtype=float)
+        if multiplier.shape != r_nodes.shape or not np.all(np.isfinite(multiplier) & (multiplier > 0)):
+            raise ValueError("toughness must return a positive finite multiplier for every r")
+        self.gamma.x.array[:] = self.law.Gamma * multiplier
+        fdim = self.mesh.topology.dim - 1
+        base = dolfinx.fem.locate_dofs_topological(self.Q, fdim, self.facets.find(INTERFACE))
+        self._base_dofs = base[base < self.Q.dofmap.index_map.size_local]  # owned, for r_b
+        self._base_r = r_nodes[self._base_dofs]
+        psi, dissipated, kappa = interface_energy_density(u, self.kappa, self.gamma, self.law)
+        self._interface_energy = psi * 2 * math.pi * R * ds(INTERFACE)
+        self._dissipated = dissipated * 2 * math.pi * R * ds(INTERFACE)
+        chi = opened_indicator(kappa, self.gamma, self.law, self.opened)
+        volume = cavity_volume(u, R, ds(DEFECT)) + cavity_volume(u, R, ds(INTERFACE), chi)
+        # Pseudo-viscous term for crossing a snap-through (relax_to); zero along a stable path.
+        self.viscosity = dolfinx.fem.Constant(self.mesh, 0.0)
+        self.w_previous = dolfinx.fem.Function(self.W)
+        du = u - ufl.split(self.w_previous)[0]
+        damping = 0.5 * self.viscosity * ufl.inner(du, du) * 2 * math.pi * R * ds(INTERFACE)
+        return self._interface_energy + damping, volume
+
+    def _converged(self):
+        # Work done on the gel: the pressure times the change of V(u; chi) at the indicator chi
+        # that held during the step. Updating the history afterwards may open more of the base,
+        # which adds the gap under it to V(u; chi) at fixed u: biofilm filling the new gap, no
+        # work on the gel. So the start of the next step is the volume re-measured after the update.
+        V0, P0, dP0 = self._last_VP
+        P = float(self.P.value)
+        dP = 1.0 / self._tangent[1]  # dP/dV along the path, from the bordered solve (g.b)
+        dV = self.V - V0
+        dP0 = dP if dP0 is None else dP0
+        # Hermite (corrected trapezoid) rule, O(dV^5) per step: the trapezoid alone left 1.5e-3 of
+        # the work unaccounted at steps of 25 % (M = 10, sigma_max = mu, level 0).
+        self.work += 0.5 * (P0 + P) * dV + (dP0 - dP) * dV**2 / 12.0
+        ur = self.w.x.array[self._ur_dofs]
+        uz = self.w.x.array[self._uz_dofs]
+        lam = np.sqrt(np.maximum(uz, 0.0) ** 2 + (self.law.beta * ur) ** 2)
+        np.maximum(self.kappa.x.array, lam, out=self.kappa.x.array)
+        self._last_VP = (self.scalar("volume"), P, dP)
+        self._last_dV = dV
+
+    def energy_gap(self):
+        """W - released - (U_e + interface energy): the work not accounted for (mu r_i^3)."""
+        return self.work - self.energy_released - self.scalar("energy") - self.scalar("interface")
+
+    def _accept_step(self, log_step):
+        # The work of a step is a quadrature of P(V) (Hermite, exact to O(dV^5) where P is smooth),
+        # so the energy gap W - released - (U_e + interface) of a stable step grows or shrinks only
+        # by its error. Where the front breaks through a tough patch P(V) turns sharply within the
+        # step and the quadrature misses up to 1.3 % of the work (tough edge, M = 10, a 25 % step):
+        # such a step is redone at half the size. A gap that persists down to steps of
+        # jump_min_step is not quadrature error but an unstable jump that Newton stepped over (its
+        # equilibrium found past the jump): the energy the quasi-static model cannot hold (kinetic,
+        # dissipated in the jump) is recorded as released. Inside relax_to (viscosity on) the
+        # crossing is accounted for by trajectory as a whole.
+        gap = self.energy_gap()
+        opened = gap - self._gap
+        if abs(opened) > self.jump_tolerance * self.work and float(self.viscosity.value) == 0.0:
+            if log_step > self.jump_min_step:
+                return False
+            if opened > 0.0:
+                self.energy_released += opened
+                self.jumps.append({"V": self.V, "dV": self._last_dV, "energy_released": opened,
+                                   "fraction_of_work": opened / self.work,
+                                   "r_b": self.front()[0]})
+                gap -= opened
+        self._gap = gap
+        return True
+
+    def snapshot(self):
+        return (super().snapshot(), self.kappa.x.array.copy(), self.work, self._last_VP, self._gap,
+                self.energy_released, len(self.jumps))
+
+    def restore(self, snap):
+        base, kappa, self.work, self._last_VP, self._gap, self.energy_released, jumps = snap
+        super().restore(base)
+        self.kappa.x.array[:] = kappa
+        del self.jumps[jumps:]
+
+    def relax_to(self, V_target, viscosity=None, max_steps=200, tol=1e-4, max_stiffening=6):
+        """Cross a snap-through: reach the equilibrium at V_target by damped pseudo-time steps.
+
+        Where the equilibrium path turns back in V (unstable crack growth under volume control)
+        Newton finds no nearby equilibrium at any smaller step. Each pseudo-step here adds
+        c/2 int |u - u_previous|^2 over the interface to the energy, which makes the step convex
+        for c large enough (the law's steepest softening slope is K0 / 3; the gel adds its own
+        stiffness), and is
+        repeated from its own result; the history is updated after every pseudo-step, so damage
+        grows along the relaxation as it would in time. A pseudo-step that Newton cannot solve is
+        retried with c four times larger (up to ``max_stiffening`` times); after a success c
+        halves back towards its start. Whenever the largest nodal change of a pseudo-step falls
+        below ``tol`` times the largest displacement, an undamped Newton solve is tried from there:
+        it ends the relaxation when it converges (the equilibrium), otherwise the pseudo-steps go on.
+
+        Returns the number of pseudo-steps; raises ConvergenceError after ``max_steps``. The energy
+        released by the jump is whatever the pressure's work exceeds the stored and dissipated
+        energy by afterwards (reported by :func:`trajectory`, not hidden).
+        """
+        from biofilm.errors import ConvergenceError
+
+        c_start = RELAX_VISCOSITY * self.law.K0 if viscosity is None else viscosity
+        c, stiffenings = c_start, 0
+        self._tangent = None
+        next_check = tol
+        try:
+            for step in range(1, max_steps + 1):
+                snap = self.snapshot()
+                self.w_previous.x.array[:] = self.w.x.array
+                self.viscosity.value = c
+                try:
+                    self.newton(V_target, max_iterations=self.max_newton_iterations)
+                except ConvergenceError:
+                    self.restore(snap)
+                    stiffenings += 1
+                    if stiffenings > max_stiffening:
+                        raise
+                    c *= 4.0
+                    continue
+                c = max(c_start, 0.5 * c)
+                change = np.abs(self.w.x.array - self.w_previous.x.array).max()
+                size = np.abs(self.w.x.array).max()
+                change = self.comm.allreduce(change, op=MPI.MAX)
+                size = self.comm.allreduce(size, op=MPI.MAX)
+                if change > next_check * size:
+                    continue
+                snap = self.snapshot()
+                self.viscosity.value = 0.0
+                self._tangent = None
+                try:
+                    self.newton(V_target, max_iterations=self.max_newton_iterations)
+                    return step
+                except ConvergenceError:
+                    self.restore(snap)
+                    next_check = 0.1 * change / size  # not yet: try again once it has settled more
+        finally:
+            self.viscosity.value = 0.0
+        raise ConvergenceError(f"relax_to: no equilibrium at V={V_target:.6g} after {max_steps} "
+                               "pseudo-steps", step=None)
+
+    # -- observables ----------------------------------------------------------------------------
+    def front(self):
+        """(r_b, process-zone length): the broken front and the extent of the softening zone.
+
+        r_b is the outermost point of the base that has broken (kappa >= delta_c, where the traction
+        has vanished), interpolated linearly in kappa between nodes; the process zone runs from
+        r_b to the outermost point past the peak traction (kappa >= delta_c / 3). Both are 1 and 0 before anything breaks or softens.
+        """
+        gamma = self.gamma.x.array[self._base_dofs]
+        delta_c = critical_opening(gamma, self.law.sigma_max)
+        local = np.column_stack([self._base_r, self.kappa.x.array[self._base_dofs] / delta_c])
+        rows = self.comm.allgather(local)
+        data = np.concatenate(rows)
+        data = data[np.argsort(data[:, 0], kind="stable")]
+        r, k = data[:, 0], data[:, 1]
+        r, unique = np.unique(r, return_index=True)
+        k = k[unique]
+        # Nothing broken: the front is the defect edge, r_i = 1 exactly (the edge node's coordinate
+        # carries round-off: 1 + 2e-16 with OpenBLAS).
+        r_b = _crossing(r, k, 1.0, 1.0)
+        r_soft = _crossing(r, k, 1.0 / 3.0, 1.0)
+        return r_b, max(r_soft - r_b, 0.0)
+
+    def profile(self):
+        """The deformed base (defect and interface) as rows (R, r, z, kappa / delta_c), sorted by R.
+
+        R is the reference radius, (r, z) = (R + u_r, u_z) the deformed position of the gel's face,
+        and kappa / delta_c >= 1 where the interface has broken (0 on the defect).
+        """
+        if not hasattr(self, "_face_dofs"):
+            fdim = self.mesh.topology.dim - 1
+            facets = np.concatenate([self.facets.find(DEFECT), self.facets.find(INTERFACE)])
+            dofs = dolfinx.fem.locate_dofs_topological(self.Q, fdim, facets)
+            self._face_dofs = dofs[dofs < self.Q.dofmap.index_map.size_local]
+            self._on_defect = self.Q.tabulate_dof_coordinates()[self._face_dofs, 0] < 1.0
+        dofs = self._face_dofs
+        R = self.Q.tabulate_dof_coordinates()[dofs, 0]
+        delta_c = critical_opening(self.gamma.x.array[dofs], self.law.sigma_max)
+        k = np.where(self._on_defect, 0.0, self.kappa.x.array[dofs] / delta_c)
+        local = np.column_stack([R, R + self.w.x.array[self._ur_dofs[dofs]],
+                                 self.w.x.array[self._uz_dofs[dofs]], k])
+        rows = np.concatenate(self.comm.allgather(local))
+        rows = rows[np.argsort(rows[:, 0], kind="stable")]
+        _, unique = np.unique(rows[:, 0], return_index=True)
+        return rows[unique]
+
+    def energies(self):
+        """(U_e, interface energy, dissipated): the stored gel energy and the interface's shares."""
+        return self.scalar("energy"), self.scalar("interface"), self.scalar("dissipated")
+
+
+def _crossing(r, k, level, default):
+    """The outermost r where k reaches ``level``, interpolated linearly to the next node; ``default``
+    if no node does.
+
+    Outermost, not the end of a run from the defect edge: a tougher ligament behind the front
+    (a tough edge, random toughness) may hold while the interface beyond it has broken.
+    """
+    above = np.nonzero(k >= level)[0]
+    if above.size == 0:
+        return float(default)
+    j = int(above[-1])
+    if j == r.size - 1:
+        return float(r[j])
+    k0, k1 = k[j], k[j + 1]
+    return float(r[j] + (r[j + 1] - r[j]) * (k0 - level) / (k0 - k1))
+
+
+@dataclasses.dataclass
+class Sample:
+    """The state of the cohesive blister at one volume (units r_i, mu)."""
+
+    V: float
+    r_b: float
+    process_zone: float
+    p: float
+    U_e: float
+    interface_energy: float
+    dissipated: float
+    work: float
+    h: float
+    newton_iterations: int
+    released: float = 0.0
+
+    @property
+    def theta_deg(self):
+        """Contact angle of the spherical cap on the base r_b with apex height h, in degrees."""
+        return math.degrees(2.0 * math.atan2(self.h, self.r_b))
+
+    @property
+    def energy_balance_error(self):
+        """|W - released - (U_e + interface energy)| / W: the pressure's work against what the
+        system holds; ``released`` is the energy set free by snap-throughs (zero on stable paths)."""
+        return abs(self.work - self.released - self.U_e - self.interface_energy) / max(
+            abs(self.work), 1e-300)
+
+    def as_dict(self):
+        out = dataclasses.asdict(self)
+        out.update(theta_deg=self.theta_deg, energy_balance_error=self.energy_balance_error)
+        return out
+
+
+def volume_path(V_max, V_start=1e-2, per_decade=12):
+    """Log-spaced output volumes from V_start to V_max (inclusive)."""
+    V_max = validate.positive("V_max", V_max)
+    V_start = min(validate.positive("V_start", V_start), V_max)
+    n = max(1, int(math.ceil(per_decade * math.log10(V_max / V_start))))
+    return np.geomspace(V_start, V_max, n + 1)
+
+
+def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
+               snap_cutbacks=5, relax_steps=200):
+    """Walk ``problem`` (a :class:`CohesiveBlister`) through ``volumes``; a list of :class:`Sample`.
+
+    Between output volumes the adaptive log-V stepping of :meth:`Blister.solve_to` takes as many
+    steps as Newton needs (each at most ``max_step_ratio`` in V). ``progress`` is called with each
+    sample. If ``snaps`` is a list, a step that still fails after ``snap_cutbacks`` cutbacks is
+    treated as a snap-through: :meth:`CohesiveBlister.relax_to` (at most ``relax_steps``
+    pseudo-steps) crosses it to 1.01 times the last converged volume, or, if it cannot, a plain
+    Newton step jumps past it (:func:`_step_over`), and a record (V, r_b before and after, energy
+    released, how it was crossed) is appended; otherwise the ConvergenceError propagates.
+    """
+    from biofilm.errors import ConvergenceError
+
+    samples = []
+    cutbacks = 10 if snaps is None else snap_cutbacks
+    for V in volumes:
+        while True:
+            try:
+                state, _ = problem.solve_to(float(V), max_step_ratio=max_step_ratio,
+                                            max_cutbacks=cutbacks)
+                break
+            except ConvergenceError as exc:
+                if snaps is None or exc.step is None:
+                    raise
+                V_from, V_to = exc.step
+                # Past the last converged volume by 1 % (the failed step may have shrunk to nothing).
+                V_jump = min(V_from * 1.01, float(V)) if V_to >= V_from else V_to
+                r_before, _ = problem.front()
+                gap_before = problem.energy_gap()
+                before = problem.snapshot()
+                try:
+                    pseudo_steps = problem.relax_to(V_jump, max_steps=relax_steps)
+                except ConvergenceError:
+                    problem.restore(before)
+                    V_jump = _step_over(problem, V_from, float(V))
+                    pseudo_steps = 0
+                problem._last_VP = (problem.scalar("volume"), float(problem.P.value), None)
+                problem._log_step = None  # the cutbacks shrank it to the failed step; start afresh
+                r_after, _ = problem.front()
+                released = problem.energy_gap() - gap_before
+                problem.energy_released += released
+                problem._gap = gap_before  # the gap with the crossing's release counted
+                snaps.append({"V": V_jump, "r_b_before": r_before, "r_b_after": r_after,
+                              "energy_released": released, "pseudo_steps": pseudo_steps,
+                              "crossed_by": "relax_to" if pseudo_steps else "step over"})
+        r_b, zone = problem.front()
+        U_e, interface, dissipated = problem.energies()
+        sample = Sample(V=float(V), r_b=r_b, process_zone=zone, p=state.p, U_e=U_e,
+                        interface_energy=interface, dissipated=dissipated, work=problem.work,
+                        h=state.h, newton_iterations=state.newton_iterations,
+                        released=problem.energy_released)
+        samples.append(sample)
+        if progress is not None:
+            progress(sample)
+    return samples
+
+
+def _step_over(problem, V_from, V_end, factors=STEP_OVER_FACTORS):
+    """Jump past a snap-through that relax_to could not cross: a plain Newton step from the last
+    converged state to ``factor`` V_from, for each factor until one converges; the volume reached.
+
+    Measured (random Gamma seed 8 of the bifurcation study, M = 1): with the steps refined towards
+    the limit point (1.595), relax_to found no equilibrium at 1.01 x 1.595 and the path stopped;
+    a 25 % step from before the limit point had landed on the branch past the jump.
+    """
+    from biofilm.errors import ConvergenceError
+
+    for factor in factors:
+        for with_predictor in (True, False):
+            target = min(V_from * factor, V_end)
+            snap = problem.snapshot()
+            try:
+                problem.newton(target, predicted=problem.predict(target) if with_predictor else None,
+                               max_iterations=problem.max_newton_iterations)
+                return target
+            except ConvergenceError:
+                problem.restore(snap)
+    raise ConvergenceError(f"no equilibrium past V={V_from:.6g}: relax_to and steps over the jump "
+                           f"by {factors} failed", step=None)
+
+
+def default_fine_radius(M, V_max, sigma_max, nu=0.5):
+    """A bound on the front's reach: 1.25 r_b of the energy model at V_max plus room for the process
+    zone (2 l_c, at most r_b) and 0.5 r_i."""
+    from continuum.model.growth import quasi_static_radius
+
+    r_model = quasi_static_radius(float(V_max), float(M))
+    l_c = cohesive_length(fracture_energy(M), sigma_max, nu)
+    return 1.25 * r_model + min(2.0 * l_c, r_model) + 0.5
+
+
+def _delaminated(sample):
+    """Whether the front has left the defect edge (beyond round-off of the edge node's r = 1)."""
+    return sample.r_b > 1.0 + 1e-9
+
+
+@dataclasses.dataclass
+class Delamination:
+    """A cohesive-zone trajectory and its summary (units r_i, mu)."""
+
+    M: float
+    sigma_max: float
+    nu: float
+    level: int
+    opened: str
+    r_fine: float
+    h_min: float
+    grading: float
+    cohesive_length: float
+    dofs: int
+    samples: list
+    seconds: float
+    mpi_ranks: int
+    cpu_seconds: float = 0.0
+    jumps: list = dataclasses.field(default_factory=list)
+
+    @property
+    def onset_bracket(self):
+        """(V before, V after) the first output volume at which the front has left the defect."""
+        for previous, sample in zip(self.samples, self.samples[1:]):
+            if _delaminated(sample):
+                return previous.V, sample.V
+        return None
+
+    @property
+    def V_star(self):
+        """Onset of delamination (None: cavitation to the end).
+
+        r_b - 1 grows linearly with V - V* just past the onset, so V* is extrapolated back from the
+        first two samples that have delaminated, and kept inside :attr:`onset_bracket` (its
+        geometric mean when only one sample has delaminated).
+        """
+        bracket = self.onset_bracket
+        if bracket is None:
+            return None
+        after = [s for s in self.samples if _delaminated(s)][:2]
+        if len(after) < 2 or after[1].r_b <= after[0].r_b:
+            return math.sqrt(bracket[0] * bracket[1])
+        b, c = after
+        V_star = b.V - (b.r_b - 1.0) * (c.V - b.V) / (c.r_b - b.r_b)
+        return min(max(V_star, bracket[0]), bracket[1])
+
+    def summary(self):
+        """The JSON summary of ``biofilm delaminate``."""
+        from continuum.model.growth import onset_volume, quasi_static_radius
+
+        last = self.samples[-1]
+        errors = [s.energy_balance_error for s in self.samples if s.work > 0]
+        return {
+            "M": self.M, "sigma_max": self.sigma_max, "nu": self.nu, "level": self.level,
+            "opened": self.opened, "V": last.V, "r_b": last.r_b, "process_zone": last.process_zone,
+            "p": last.p, "U_e": last.U_e, "dissipated": last.dissipated, "h": last.h,
+            "theta_deg": last.theta_deg, "V_star": self.V_star,
+            "V_star_bracket": self.onset_bracket,
+            "energy_balance_error": last.energy_balance_error,
+            "max_energy_balance_error": max(errors) if errors else 0.0,
+            "jumps_stepped_over": self.jumps, "energy_released": last.released,
+            "r_b_energy_model": quasi_static_radius(last.V, self.M),
+            "V_star_energy_model": onset_volume(self.M),
+            "cohesive_length": self.cohesive_length, "h_min": self.h_min, "grading": self.grading,
+            "r_fine": self.r_fine,
+            "front_within_fine_mesh": bool(last.r_b + last.process_zone < self.r_fine),
+            "dofs": self.dofs, "samples": len(self.samples), "seconds": self.seconds,
+            "cpu_seconds": self.cpu_seconds, "mpi_ranks": self.mpi_ranks,
+        }
+
+    def write_csv(self, path):
+        """The trajectory as CSV (atomic), one row per output volume."""
+        from biofilm.files import write_csv_atomic
+        from continuum.model.growth import quasi_static_radius
+
+        names = ["V", "r_b", "process_zone", "p", "U_e", "interface_energy", "dissipated", "work",
+                 "h", "theta_deg", "energy_balance_error", "r_b_energy_model", "newton_iterations"]
+        rows = [[s.V, s.r_b, s.process_zone, s.p, s.U_e, s.interface_energy, s.dissipated, s.work,
+                 s.h, s.theta_deg, s.energy_balance_error, quasi_static_radius(s.V, self.M),
+                 s.newton_iterations] for s in self.samples]
+        header = [f"# biofilm delaminate: M={self.M!r} sigma_max={self.sigma_max!r} nu={self.nu!r} "
+                  f"level={self.level} opened={self.opened} cohesive law: cubic, mixed mode",
+                  "# units: lengths r_i, volumes r_i^3, stresses mu, energies mu r_i^3"]
+        write_csv_atomic(path, header, names, rows)
+
+
+def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVEL, opened="damage",
+               V_start=1e-2, per_decade=8, r_fine=None, toughness=None, max_step_ratio=1.25,
+               pressure="continuous", h_min=None, grading=DEFAULT_GRADING,
+               factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD,
+               progress=None, problem_out=None):
+    """Grow the biofilm from V_start to V_max on the cohesive interface; a :class:`Delamination`.
+
+    Parameters
+    ----------
+    M : float
+        Modulus number 3 mu r_i / (2 pi Gamma) (> 0).
+    V_max : float
+        Final volume in units of r_i^3.
+    sigma_max : float
+        Interface strength in units of mu.
+    nu, level, opened, toughness, pressure, h_min, grading, factorization
+        See :class:`CohesiveBlister`.
+    V_start, per_decade : float, int
+        First output volume and output volumes per decade.
+    r_fine : float, optional
+        End of the fine base mesh; default :func:`default_fine_radius`.
+    max_step_ratio : float
+        Largest volume ratio of one load step.
+    progress : callable, optional
+        Called with each :class:`Sample`.
+    problem_out : list, optional
+        If given, the :class:`CohesiveBlister` is appended to it (for field output).
+    """
+    M = validate.positive("M", M)
+    sigma_max = validate.positive("sigma_max", sigma_max)
+    V_max = validate.positive("V_max", V_max)
+    if not 1.0 < max_step_ratio <= 4.0:
+        raise ValueError(f"max_step_ratio must lie in (1, 4], got {max_step_ratio!r}")
+    per_decade = validate.integer("per_decade", per_decade, minimum=1)
+    t0, cpu0 = time.perf_counter(), time.process_time()
+    if r_fine is None:
+        r_fine = default_fine_radius(M, V_max, sigma_max, 0.5 if nu == 0.5 else nu)
+    problem = CohesiveBlister(M, sigma_max, r_fine=r_fine, level=level, nu=nu, opened=opened,
+                              toughness=toughness, pressure=pressure, h_min=h_min,
+                              grading=grading, factorization=factorization, comm=comm)
+    samples = trajectory(problem, volume_path(V_max, V_start, per_decade), max_step_ratio, progress)
+    result = Delamination(M=M, sigma_max=sigma_max, nu=problem.nu, level=problem.level,
+                          opened=opened, r_fine=problem.r_fine, h_min=problem.h_min,
+                          grading=problem.grading,
+                          cohesive_length=problem.cohesive_length, dofs=problem.dofs,
+                          samples=samples, seconds=time.perf_counter() - t0, mpi_ranks=comm.size,
+                          cpu_seconds=time.process_time() - cpu0, jumps=list(problem.jumps))
+    if problem_out is not None:
+        problem_out.append(problem)
+    return result

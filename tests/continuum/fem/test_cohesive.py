@@ -1,0 +1,191 @@
+"""Cohesive-zone delamination (continuum.fem.cohesive): energy balance, limits, irreversibility, CLI."""
+
+import json
+import math
+import os
+
+import pytest
+
+from continuum.fem.cohesive import CohesiveBlister, delaminate, fracture_energy, trajectory, volume_path
+from continuum.model.energy_function import load_default
+
+
+@pytest.fixture(scope="module")
+def stiff_path():
+    """M = 10, sigma_max = mu, level 0, grown past the onset of delamination to V = 1.5 r_i^3."""
+    out = []
+    result = delaminate(10.0, 1.5, sigma_max=1.0, level=0, per_decade=6, problem_out=out)
+    return result, out[0]
+
+
+def test_fracture_energy_is_the_definition_of_M():
+    assert fracture_energy(10.0) == pytest.approx(3.0 / (20.0 * math.pi), rel=1e-15)
+
+
+def test_energy_balance_along_the_path(stiff_path):
+    result, _ = stiff_path
+    assert result.samples[-1].r_b > 1.2  # the front has moved: the balance includes dissipation
+    for sample in result.samples:
+        assert sample.energy_balance_error < 0.01, sample
+
+
+def test_dissipation_is_gamma_times_the_delaminated_area(stiff_path):
+    # Griffith: the broken ring costs Gamma pi (r_b^2 - 1); the process zone ahead of r_b adds a
+    # part of Gamma over its area, so the ratio lies a little above one.
+    result, _ = stiff_path
+    last = result.samples[-1]
+    griffith = fracture_energy(10.0) * math.pi * (last.r_b**2 - 1.0)
+    ahead = fracture_energy(10.0) * math.pi * ((last.r_b + last.process_zone) ** 2 - 1.0)
+    assert griffith < last.dissipated < ahead
+
+
+def test_default_mesh_grading_matches_the_finer_grading(stiff_path):
+    # The default mesh grows its cells twice as fast away from the base as grading 0.25; that
+    # shortcut must not move the path: r_b, U_e, p and h within 2e-3 (grading 1.0 misses p by 2.8e-3).
+    result, _ = stiff_path
+    finer = delaminate(10.0, 1.5, sigma_max=1.0, level=0, per_decade=6, grading=0.25)
+    assert result.dofs < 0.7 * finer.dofs
+    a, b = result.samples[-1], finer.samples[-1]
+    assert a.r_b > 1.2
+    for name in ("r_b", "U_e", "p", "h"):
+        assert getattr(a, name) == pytest.approx(getattr(b, name), rel=2e-3), name
+
+
+def test_before_onset_the_gel_tends_to_the_clamped_blister_as_sigma_grows():
+    # r_b = r_i, so x = V. The intact interface has the compliance 1/K0 = 4 delta_c / (27 sigma_max)
+    # ~ Gamma / sigma_max^2, which softens the gel near the tip: the stored energy lies below f(x) of
+    # the clamped energy model and must approach it as sigma_max grows (K0 ~ sigma_max^2).
+    ef = load_default()
+    deficits = []
+    for sigma in (1.0, 2.0):
+        problem = CohesiveBlister(10.0, sigma_max=sigma, r_fine=2.0, level=0)
+        samples = trajectory(problem, [0.01, 0.03])
+        assert all(s.r_b == 1.0 for s in samples)
+        s = samples[-1]
+        deficits.append(1.0 - (s.U_e + s.interface_energy) / float(ef.f(s.V)))
+    assert 0.0 < deficits[1] < deficits[0] < 0.1
+    assert deficits[1] < 0.6 * deficits[0]
+
+
+def test_interface_does_not_heal_on_unloading(stiff_path):
+    result, problem = stiff_path
+    last = result.samples[-1]
+    work_before = problem.work
+    problem.solve_to(0.6 * last.V, max_step_ratio=1.25)
+    r_b, _ = problem.front()
+    U_e, interface, dissipated = problem.energies()
+    assert r_b == pytest.approx(last.r_b, abs=1e-12)
+    assert dissipated == pytest.approx(last.dissipated, rel=1e-3)  # nothing dissipated or restored
+    assert problem.work < work_before  # the gel pushed the biofilm back: negative work
+    assert abs(problem.work - U_e - interface) < 0.01 * problem.work
+
+
+def test_relax_to_reaches_the_newton_equilibrium_on_a_stable_path():
+    # Where a plain Newton step exists, the damped pseudo-time relaxation used to cross
+    # snap-throughs must end at an equilibrium next to Newton's, without healing. Not the same one:
+    # damage admits equilibria in which part of the process zone has unloaded elastically (the
+    # damped pseudo-steps hold the interface back, so some of it unloads), and those arrest the
+    # front a little earlier (here 0.4 % of r_b, 7 % of a base cell, pressure 3 % higher, while
+    # Newton's equilibrium is the same to 1e-11 for load steps of 1 % and 25 %).
+    ends = []
+    for relax in (False, True):
+        problem = CohesiveBlister(10.0, sigma_max=1.0, r_fine=2.5, level=0)
+        trajectory(problem, volume_path(1.0, 0.1, 4))
+        r_start = problem.front()[0]
+        assert r_start > 1.05  # delaminating: the history matters
+        if relax:
+            assert problem.relax_to(1.2) >= 1
+        else:
+            problem.solve_to(1.2, max_step_ratio=1.25)
+        ends.append((problem.front()[0], float(problem.P.value), problem.energies()[2]))
+    (r_newton, p_newton, d_newton), (r_relax, p_relax, d_relax) = ends
+    assert r_newton - r_start > 0.1  # the front moved by more than a cell
+    assert abs(r_relax - r_newton) < 0.1 * problem.h_min
+    assert p_relax == pytest.approx(p_newton, rel=0.05)
+    assert d_relax == pytest.approx(d_newton, rel=0.02)
+
+
+def test_small_M_cavitates_like_the_clamped_blister():
+    # M = 0.2 (soft gel, tough interface): the energy model's onset is far beyond V = 4, so the front
+    # must stay at the defect edge while the bulb grows, and with a strong, stiff interface
+    # (sigma_max = 100 mu, K0 = 1.6e4 mu / r_i) the bulb is the clamped blister's: apex height
+    # h(x = V) of the shipped table. Nothing breaks, so the process zone is not resolved (h_min).
+    problem = CohesiveBlister(0.2, sigma_max=100.0, r_fine=3.0, h_min=0.04)
+    samples = trajectory(problem, volume_path(4.0, 0.1, 2), max_step_ratio=1.5)
+    assert all(s.r_b == 1.0 for s in samples)
+    h_clamped = float(load_default().h(4.0))
+    assert samples[-1].h == pytest.approx(h_clamped, rel=0.03)
+
+
+def test_bad_inputs_raise():
+    with pytest.raises(ValueError, match="M must be"):
+        CohesiveBlister(-1.0)
+    with pytest.raises(ValueError, match="sigma_max must be"):
+        CohesiveBlister(1.0, sigma_max=0.0)
+    with pytest.raises(ValueError, match="opened must be one of"):
+        CohesiveBlister(1.0, opened="sometimes")
+    with pytest.raises(ValueError, match="grading must lie in"):
+        CohesiveBlister(1.0, grading=1.5)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--M", "-1"], "M must be"),
+    (["--M", "1", "--sigma-max", "-2"], "sigma_max must be"),
+    (["--M", "1", "--nu", "0.7"], "nu must be"),
+    (["--M", "1", "--out", "traj.txt"], "--out must name a .csv"),
+    (["--M", "1", "--grading", "0"], "grading must be"),
+])
+def test_cli_bad_input_exit_2(run_cli, tmp_path, args, message):
+    code, out, err = run_cli("delaminate", *args, "--V-max", "0.1", "--json", cwd=tmp_path)
+    assert code == 2
+    assert err.startswith("error: ") and message in err and err.count("\n") == 1
+    assert os.listdir(tmp_path) == []
+
+
+def test_cli_same_under_mpirun_2(run_cli, tmp_path):
+    args = ("delaminate", "--M", "10", "--V-max", "0.9", "--level", "0", "--per-decade", "4",
+            "--json")
+    code1, out1, err1 = run_cli(*args, "--out", str(tmp_path / "serial.csv"))
+    code2, out2, err2 = run_cli(*args, "--out", str(tmp_path / "mpi.csv"), ranks=2)
+    assert code1 == 0, err1
+    assert code2 == 0, err2
+    one, two = json.loads(out1), json.loads(out2)
+    assert two["mpi_ranks"] == 2
+    assert one["r_b"] > 1.0
+    for key in ("r_b", "U_e", "dissipated", "p", "h"):
+        assert two[key] == pytest.approx(one[key], rel=1e-7), key
+    assert (tmp_path / "serial.csv").read_text().splitlines()[3:] != []
+
+
+def test_comparison_study_quick_mode_trend(tmp_path):
+    # The cohesive r_b(V) must approach the energy model's as sigma_max grows at fixed Gamma.
+    from studies import cohesive_vs_energy_model as study
+
+    summary = study.main(["--quick", "--out", str(tmp_path)])
+    low, high = summary["cases"]["M10_s0.7_l0"], summary["cases"]["M10_s1.4_l0"]
+    assert high["r_b"] > low["r_b"]  # a weaker interface lags: the process zone carries load
+    gap_low = abs(low["r_b"] / low["r_b_energy_model"] - 1.0)
+    gap_high = abs(high["r_b"] / high["r_b_energy_model"] - 1.0)
+    assert gap_high < 0.7 * gap_low
+    for name in ("summary.json", "trajectories.csv", "cohesive_vs_energy_model.png"):
+        assert (tmp_path / name).stat().st_size > 0
+
+
+def test_unstable_jump_is_detected_and_its_energy_released():
+    # Random toughness (seed 0 of the bifurcation study, M = 1): between V = 5.4 and 9.6 the front
+    # jumps and Newton converges past it; the work the gel and interface do not hold (~3 % of W)
+    # must be recorded as a jump, after which the balance closes again. The uniform path has none.
+    from studies.delamination_bifurcation import random_toughness
+
+    result = delaminate(1.0, 10.0, sigma_max=1.0, level=0, r_fine=8.420330154069285,
+                        toughness=random_toughness(0, 0.5, 0.3))
+    assert result.jumps, "no jump detected"
+    last = result.samples[-1]
+    assert last.released > 0.01 * last.work
+    assert sum(j["energy_released"] for j in result.jumps) == pytest.approx(last.released, rel=1e-12)
+    assert all(s.energy_balance_error < 2e-3 for s in result.samples)
+
+
+def test_stable_path_has_no_jumps(stiff_path):
+    result, _ = stiff_path
+    assert result.jumps == [] and result.samples[-1].released == 0.0

@@ -1,0 +1,213 @@
+"""EnergyFunction: interpolation, asymptotes, validation; and the shipped FEM table's physics."""
+
+import math
+
+import numpy as np
+import pytest
+
+from continuum.model.energy_function import DEFAULT_TABLE, EnergyFunction, load_default
+
+
+def power_law_table(b=0.5, n=60):
+    """Exact F = x^b (f chosen so that F = x f' - f), h = x: PCHIP in log-log must be exact."""
+    x = np.logspace(-4, 3, n)
+    # f = x^b / (b - 1) solves x f' - f = x^b; add c x (in the kernel of x f' - f) to make
+    # f and p positive on the table
+    f = x**b / (b - 1.0) + 1000.0 * x
+    p = b * x ** (b - 1.0) / (b - 1.0) + 1000.0
+    return EnergyFunction.from_arrays(x, f, p, x), x
+
+
+@pytest.fixture(scope="module")
+def fem():
+    if not DEFAULT_TABLE.is_file():
+        pytest.skip(f"the FEM table {DEFAULT_TABLE} is not shipped yet (made by biofilm f-table)")
+    return load_default(DEFAULT_TABLE)
+
+
+# ----------------------------------------------------------------------------- interpolant
+def test_power_laws_are_reproduced_between_and_beyond_the_table():
+    ef, x = power_law_table()
+    xs = np.logspace(-3.9, 2.9, 301)
+    assert np.allclose(ef.F(xs), xs**0.5, rtol=1e-12)
+    assert np.allclose(ef.h(xs), xs, rtol=1e-12)
+    assert np.allclose(ef.dF(xs), 0.5 * xs**-0.5, rtol=1e-9)
+    big = np.array([2e3, 1e4, 1e6])
+    assert ef.b_tail == pytest.approx(0.5, abs=1e-9)
+    assert np.allclose(ef.F(big), big**0.5, rtol=1e-12)
+
+
+def test_tail_keeps_the_identity_F_equals_x_p_minus_f():
+    ef, _ = power_law_table()
+    big = np.geomspace(1e3, 1e6, 20)
+    assert np.allclose(big * ef.p(big) - ef.f(big), ef.F(big), rtol=1e-10)
+
+
+def test_small_x_uses_the_sneddon_asymptote_continuously():
+    x = np.logspace(-4, 1, 40)
+    F = 0.75 * x**2 * (1 + 0.1 * x)
+    f = 0.75 * x**2
+    p = 1.5 * x
+    ef = EnergyFunction.from_arrays(x, f, p, 1.5 * x / math.pi, F=F)
+    tiny = np.array([1e-9, 1e-7, 1e-5])
+    assert np.allclose(ef.F(tiny) / (0.75 * tiny**2), 1.0, atol=1e-5)
+    assert np.allclose(ef.h(tiny), 1.5 * tiny / math.pi, rtol=1e-12)
+    eps = 1e-9
+    for name in ("f", "p", "F", "h", "dF"):
+        below = getattr(ef, name)(x[0] * (1 - eps))
+        at = getattr(ef, name)(x[0])
+        assert below == pytest.approx(at, rel=1e-6), name
+
+
+def test_vectorised_and_scalar_paths_agree():
+    ef, _ = power_law_table()
+    xs = np.concatenate([np.logspace(-6, 5, 200), [1e-4, 1e3]])
+    F, dF = np.array([ef.F_dF_scalar(float(v)) for v in xs]).T
+    assert np.allclose(F, ef.F(xs), rtol=1e-13)
+    assert np.allclose(dF, ef.dF(xs), rtol=1e-12)
+    assert isinstance(ef.F(0.3), float)
+    assert ef.F(np.ones((2, 3))).shape == (2, 3)
+
+
+def test_inverse_F():
+    ef, _ = power_law_table()
+    target = np.array([1e-6, 1e-3, 0.5, 10.0, 1e3])
+    assert np.allclose(ef.F(ef.inverse_F(target)), target, rtol=1e-12)
+
+
+def test_nonpositive_x_is_rejected():
+    ef, _ = power_law_table()
+    for bad in (0.0, -1.0, math.nan):
+        with pytest.raises(ValueError):
+            ef.F(bad)
+
+
+# ----------------------------------------------------------------------------- validation
+def write(tmp_path, text):
+    path = tmp_path / "t.csv"
+    path.write_text(text)
+    return path
+
+
+GOOD_ROWS = "".join(f"{x},{0.75 * x * x},{1.5 * x},{0.75 * x * x},{0.48 * x},0,fem\n"
+                    for x in (1e-3, 1e-2, 1e-1, 1.0))
+
+
+def test_csv_round_trip(tmp_path):
+    ef = EnergyFunction.from_csv(write(tmp_path, "# made by test\nx,f,p,F,h,err_f,source\n"
+                                       + GOOD_ROWS))
+    assert ef.comments == ["# made by test"]
+    assert ef.F(0.05) == pytest.approx(0.75 * 0.05**2, rel=1e-12)
+
+
+@pytest.mark.parametrize("text, words", [
+    ("x,f,p,h\n" + GOOD_ROWS, "missing column"),
+    ("x,f,p,F,h,err_f,source\n" + GOOD_ROWS.replace("0.1,", "abc,", 1), "unparsable"),
+    ("x,f,p,F,h,err_f,source\n" + GOOD_ROWS.replace("0.01,", "0.5,", 1), "increasing"),
+    ("x,f,p,F,h,err_f,source\n" + GOOD_ROWS.replace(",0.48,", ",-0.48,", 1), "positive"),
+    ("x,f,p,F,h,err_f,source\n" + GOOD_ROWS.replace("0.75,", "nan,", 1), "non-finite"),
+    ("x,f,p,F,h,err_f,source\n", "no data"),
+])
+def test_malformed_table_is_one_line_value_error(tmp_path, text, words):
+    with pytest.raises(ValueError) as err:
+        EnergyFunction.from_csv(write(tmp_path, text))
+    assert words in str(err.value) and "\n" not in str(err.value)
+
+
+def test_missing_table_is_value_error(tmp_path):
+    with pytest.raises(ValueError, match="not found"):
+        load_default(tmp_path / "absent.csv")
+
+
+# ----------------------------------------------------------------------------- the FEM table
+def test_fem_table_small_x_limit(fem):
+    """Linear elasticity (Sneddon, incompressible bonded gel): f/x^2, F/x^2 -> 3/4, p/x -> 3/2."""
+    x = fem.x_min
+    assert fem.f(x) / x**2 == pytest.approx(0.75, rel=2e-3)
+    assert fem.F(x) / x**2 == pytest.approx(0.75, rel=2e-3)
+    assert fem.p(x) / x == pytest.approx(1.5, rel=2e-3)
+    assert fem.h(x) / x == pytest.approx(1.5 / math.pi, rel=5e-3)
+
+
+def test_fem_table_F_is_increasing_and_faster_than_cube_root(fem):
+    """The growth model needs F increasing with local exponent > 1/3 (unique root of (15))."""
+    xs = np.logspace(math.log10(fem.x_min), math.log10(fem.x_max), 400)
+    b = xs * fem.dF(xs) / fem.F(xs)
+    assert np.all(np.diff(fem.F(xs)) > 0)
+    assert np.all(b > 1.0 / 3.0) and np.all(b < 2.05)
+
+
+def test_fem_table_large_x_exponent(fem):
+    """The seed: F ~ x^(1/2) for x >> 1 (dome regime). Checked on the last decade of the table."""
+    assert 0.35 < fem.b_tail < 0.65
+
+
+def test_fem_table_F_is_x_p_minus_f(fem):
+    """F = x f' - f (eq. (12)) row by row, to the table's own error bar."""
+    x, t = fem.x_table, fem.table
+    tol = 3.0 * fem.err_table + 1e-6 * (x * t["p"] + t["f"])
+    assert np.all(np.abs(x * t["p"] - t["f"] - t["F"]) <= tol)
+
+
+def test_fem_table_energy_is_work_of_pressure(fem):
+    """U_e = integral of p dV along the loading path: f(x2) - f(x1) = integral of p dx."""
+    x = fem.x_table
+    i = np.arange(0, x.size - 1, max(1, x.size // 20))
+    for a, b in zip(x[i], x[np.minimum(i + max(1, x.size // 20), x.size - 1)]):
+        xs = np.geomspace(a, b, 2001)
+        ps = fem.p(xs)
+        work = float(np.sum(0.5 * (ps[1:] + ps[:-1]) * np.diff(xs)))
+        df = fem.f(b) - fem.f(a)
+        tol = 3.0 * (fem.err_f(a) + fem.err_f(b)) + 2e-3 * abs(df)
+        assert work == pytest.approx(df, abs=tol), (a, b)
+
+
+# ----------------------------------------------------------------------------- large-x asymptote
+def asymptote_table(tmp_path, p_inf=3.4, c=2.3, d=1.5):
+    """A table of the exact asymptote f = p_inf x - 2 c x^(1/2) + d with the header line."""
+    x = np.logspace(1, 3, 21)
+    f = p_inf * x - 2 * c * np.sqrt(x) + d
+    p = p_inf - c / np.sqrt(x)
+    lines = [f"# asymptote f = p_inf x - 2 c x^(1/2) + d: p_inf={p_inf!r} c={c!r} d={d!r} "
+             "err_p_inf=0.01 err_c=0.01 err_d=0.1", "x,f,p,F,h,err_f,source"]
+    lines += [",".join(repr(float(v)) for v in (a, b, q, a * q - b, a**0.4)) + ",0.0,fem"
+              for a, b, q in zip(x, f, p)]
+    path = tmp_path / "asym.csv"
+    path.write_text("\n".join(lines) + "\n")
+    return EnergyFunction.from_csv(path)
+
+
+def test_tail_uses_the_asymptote_of_the_header(tmp_path):
+    ef = asymptote_table(tmp_path)
+    assert ef.asymptote is not None
+    big = np.geomspace(2e3, 1e7, 9)
+    assert np.allclose(ef.f(big), 3.4 * big - 4.6 * np.sqrt(big) + 1.5, rtol=1e-12)
+    assert np.allclose(ef.F(big), 2.3 * np.sqrt(big) - 1.5, rtol=1e-12)
+    assert np.allclose(ef.p(big), 3.4 - 2.3 / np.sqrt(big), rtol=1e-12)
+    assert np.allclose(ef.dF(big), 1.15 / np.sqrt(big), rtol=1e-12)
+    assert np.allclose(big * ef.p(big) - ef.f(big), ef.F(big), rtol=1e-12)
+    assert ef.inverse_F(float(ef.F(1e5))) == pytest.approx(1e5, rel=1e-10)
+    F, dF = ef.F_dF_scalar(1e5)
+    assert F == pytest.approx(float(ef.F(1e5)), rel=1e-14) and dF == pytest.approx(float(ef.dF(1e5)))
+
+
+def test_tail_is_continuous_even_when_the_asymptote_misses_the_last_row(tmp_path):
+    ef = asymptote_table(tmp_path)
+    shifted = EnergyFunction(ef.x_table, ef.table["f"] * (1 + 1e-5), ef.table["p"] * (1 + 1e-5),
+                             ef.table["F"] * (1 + 1e-5), ef.table["h"], asymptote=ef.asymptote)
+    xm = shifted.x_max
+    for name in ("f", "p", "F"):
+        below, above = getattr(shifted, name)(xm), getattr(shifted, name)(xm * (1 + 1e-12))
+        assert above == pytest.approx(below, rel=1e-9), name
+    # the continuity constants stay far below the asymptote's own uncertainty
+    assert abs(shifted.asymptote["k"]) < 1e-3 and abs(shifted.asymptote["e"]) < 1e-1
+
+
+def test_fem_table_carries_the_large_x_asymptote(fem):
+    """The shipped header has p_inf and c with uncertainties; p approaches p_inf from below."""
+    a = fem.asymptote
+    assert a is not None
+    assert 2.5 < a["p_inf"] < 5 and a["c"] > 0
+    xs = np.geomspace(1e3, 1e6, 10)
+    assert np.all(np.diff(fem.p(xs)) > 0) and np.all(fem.p(xs) < a["p_inf"] + abs(a["k"]))
+    assert 0.45 < fem.b_tail < 0.55
