@@ -7,7 +7,7 @@ VENV    ?= .venv
 VPY     := $(VENV)/bin/python
 DEB_PACKAGES := python3-dolfinx-real python3-gmsh python3-scipy python3-numba python3-pytest \
                 python3-matplotlib python3-tqdm python3-meshio python3-venv python3-setuptools \
-                python3-pip openmpi-bin libopenblas0-serial
+                python3-pip python3-pyflakes openmpi-bin libopenblas0-serial
 PYTEST_ARGS ?=
 
 # Open MPI refuses root unless told; the chroot and CI run as root.
@@ -16,7 +16,7 @@ export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMPI_MCA_rmaps_base_oversubscribe := 1
 export OMP_NUM_THREADS ?= 1
 
-.PHONY: install run test test-fast test-debian13 test-debian12 test-other-release clean print-deb-packages
+.PHONY: install lint run test test-fast test-debian13 test-debian12 test-other-release clean print-deb-packages
 
 install: $(VENV)/.installed
 	@scripts/ensure-debian-packages.sh $(DEB_PACKAGES)
@@ -30,7 +30,13 @@ $(VENV)/.installed: pyproject.toml
 run: install
 	$(VENV)/bin/biofilm run
 
-test: install
+# pyflakes (Debian's python3-pyflakes on both releases): unused imports and names, undefined names.
+LINTED := biofilm continuum agents meshes studies benchmarks tests
+
+lint: install
+	$(VPY) -m pyflakes $(LINTED)
+
+test: install lint
 	$(VPY) -m pytest -q $(PYTEST_ARGS)
 
 test-fast: install

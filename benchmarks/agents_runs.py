@@ -16,7 +16,7 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
-from biofilm.cli.agents import set_threads  # noqa: E402
+from agents.threads import set_threads  # noqa: E402
 from agents.params import AgentParams  # noqa: E402
 from agents.simulation import Simulation  # noqa: E402
 

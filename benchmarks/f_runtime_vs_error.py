@@ -25,7 +25,7 @@ import sys
 
 import numpy as np
 
-from continuum.fem.table import _schedule, extrapolate, default_x
+from continuum.fem.table import schedule, extrapolate, default_x
 
 FAMILIES = {"TH": "taylor-hood", "P2+/P1disc": "p2+p1disc", "P2/P1disc": "p2p1disc"}
 PATHS = {"TH": (4, 5, 6, 7, 8, 9), "P2+/P1disc": (8, 10, 12, 16, 20, 24), "P2/P1disc": (16, 24, 32)}
@@ -107,7 +107,7 @@ def main():
     for label, fam, cells, how in SETTINGS:
         f, err = combine(how, cells, paths[fam], xs)
         seconds = {(n, 4): paths[fam][n]["seconds"] for n in cells}
-        owner = _schedule(list(seconds), 2)
+        owner = schedule(list(seconds), 2)
         wall2 = max(sum(s for t, s in seconds.items() if owner[t] == k) for k in (0, 1))
         results[label] = dict(f=f, err=err, serial=sum(seconds.values()), wall2=wall2)
     ref = results[REFERENCE]["f"]

@@ -20,10 +20,12 @@ def biofilm_command(*args, ranks=1):
 
 
 @pytest.fixture
-def run_cli():
-    """Run the CLI; return (returncode, stdout, stderr)."""
+def run_cli(request):
+    """Run the CLI; return (returncode, stdout, stderr). Under mpirun only in a test marked ``mpi``."""
 
     def _run(*args, ranks=1, cwd=None, timeout=1200):
+        if ranks > 1 and request.node.get_closest_marker("mpi") is None:
+            pytest.fail("a test that spawns mpirun must be marked @pytest.mark.mpi")
         env = dict(os.environ)
         env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
         env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")

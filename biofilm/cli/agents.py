@@ -10,6 +10,7 @@ import os
 from biofilm import validate
 
 from agents.params import AgentParams
+from agents.threads import set_threads
 
 
 def configure(parser):
@@ -53,18 +54,6 @@ def _params(args):
         values[name] = getattr(args, name)
     values["gel"] = not args.no_gel
     return AgentParams(**values).validate()
-
-
-def set_threads(threads):
-    """Numba threads for the force kernels (1: serial); ValueError outside 1..NUMBA_NUM_THREADS."""
-    import numba
-
-    most = numba.config.NUMBA_NUM_THREADS
-    threads = validate.integer("threads", threads, minimum=1)
-    if threads > most:
-        raise ValueError(f"threads must be <= {most} (NUMBA_NUM_THREADS), got {threads}")
-    numba.set_num_threads(threads)
-    return threads
 
 
 def run(args):

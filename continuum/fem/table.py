@@ -38,7 +38,7 @@ from mpi4py import MPI
 from biofilm import validate
 
 __all__ = ["default_x", "fem_path", "asymptotic_fit", "asymptote", "build_table", "write_csv",
-           "extrapolation_weights", "extrapolate", "incompressibility_measure", "path_tasks",
+           "extrapolation_weights", "extrapolate", "incompressibility_measure", "path_tasks", "schedule",
            "build_extrapolated_table", "large_x_asymptotics", "asymptote_error",
            "extend_with_asymptote", "extrapolated_header"]
 
@@ -352,7 +352,7 @@ def path_tasks(cells=CELLS, quarters=QUARTERS, truncation=TRUNCATION_QUARTERS,
 NEAR_PATH_COST = 0.22
 
 
-def _schedule(tasks, size, short=()):
+def schedule(tasks, size, short=()):
     """Longest-first assignment of the paths to ``size`` ranks (``short``: paths to NEAR_X_MAX).
 
     Cost of a path ~ n^2.2 m: measured path times on P2+/P1disc (8 ... 20 cells a quarter, m = 4)
@@ -400,7 +400,7 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
     near_x_max = validate.finite("near-x-max", near_x_max) if near_cells else -math.inf
     tasks = path_tasks(cells, quarters, truncation, truncation_cells, near_cells)
     short = {(n, quarters) for n in near_cells if n not in cells}
-    owner = _schedule(tasks, comm.size, short)
+    owner = schedule(tasks, comm.size, short)
     mine = [t for t in tasks if owner[t] == comm.rank]
     progress = None
     if show_progress and comm.rank == 0:

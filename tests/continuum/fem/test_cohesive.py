@@ -142,6 +142,7 @@ def test_cli_bad_input_exit_2(run_cli, tmp_path, args, message):
     assert os.listdir(tmp_path) == []
 
 
+@pytest.mark.mpi
 def test_cli_same_under_mpirun_2(run_cli, tmp_path):
     args = ("delaminate", "--M", "10", "--V-max", "0.9", "--level", "0", "--per-decade", "4",
             "--json")
