@@ -3,25 +3,39 @@
 import numpy as np
 import pytest
 
-from agents.gel import build_gel, lattice_springs, measure_youngs_modulus, spring_constant
+import agents.gel as gel
+from agents.gel import build_gel, lattice_springs, measure_youngs_modulus
 from agents.params import AgentParams
 
 
 @pytest.mark.parametrize("E, spacing", [(3750.0, 4.0), (6.5e4, 3.0)])
-def test_measured_modulus_matches_setting_within_10_percent(E, spacing):
+def test_measured_modulus_matches_setting(E, spacing):
+    # E = 5k/(2a) and nu = 1/4 hold for the linear lattice; at 0.1 % strain the block measures
+    # +0.07 % (geometric nonlinearity), so 0.2 % leaves room only for that
     measured, poisson = measure_youngs_modulus(E, spacing, n=6)
-    assert measured == pytest.approx(E, rel=0.10)
-    assert poisson == pytest.approx(0.25, abs=0.02)
+    assert measured == pytest.approx(E, rel=2e-3)
+    assert poisson == pytest.approx(0.25, abs=1e-3)
 
 
-def test_uniform_spring_weights_would_miss_the_modulus():
-    # the calibration depends on the face/edge weights: a block whose surface springs had full
-    # stiffness would be stiffer by more than 10 % at n = 4 (guards against silently dropping them)
+def _uniform_weights(shape):
+    pairs, weight = lattice_springs(shape)
+    return pairs, np.ones_like(weight)
+
+
+def test_uniform_spring_weights_would_miss_the_modulus(monkeypatch):
+    # the calibration rests on the face/edge weights (1/2, 1/4 of k on free faces): the same block
+    # with every spring at full k has stiff faces, which the measurement must see (+30 % at n = 6,
+    # shrinking with the block as the surface fraction does), and a Poisson's ratio below 1/4
     pairs, weight = lattice_springs((4, 4, 4))
     assert set(np.round(np.unique(weight), 6)) == {0.25, 0.5, 1.0}
-    interior = (weight == 1.0).sum()
-    assert interior < len(weight)
-    assert spring_constant(1000.0, 2.0) == pytest.approx(800.0)
+    E, spacing = 3750.0, 4.0
+    weighted, nu_weighted = measure_youngs_modulus(E, spacing, n=6)
+    monkeypatch.setattr(gel, "lattice_springs", _uniform_weights)
+    miss = [measure_youngs_modulus(E, spacing, n=n)[0] / E - 1.0 for n in (4, 6)]
+    _, nu_uniform = measure_youngs_modulus(E, spacing, n=6)
+    assert abs(weighted / E - 1.0) < 2e-3 and nu_weighted == pytest.approx(0.25, abs=1e-3)
+    assert miss[1] > 0.2 and miss[0] > miss[1]
+    assert nu_uniform < 0.2
 
 
 def test_gel_box_is_bonded_outside_the_defect_and_fixed_far_away():
