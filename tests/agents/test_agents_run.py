@@ -134,13 +134,16 @@ def test_sigkill_then_resume_matches_uninterrupted_run(tmp_path):
     deadline = time.time() + 300
     while not (out / "checkpoint.npz").exists() and time.time() < deadline:
         time.sleep(0.05)
-    time.sleep(0.5)
+    time.sleep(0.3)  # ~100 steps past the first checkpoint: the kill lands between two of them
+    assert proc.poll() is None, "the run ended before it could be killed"
     proc.send_signal(signal.SIGKILL)
     proc.wait()
+    assert proc.returncode == -signal.SIGKILL
     from agents.io import load_checkpoint
 
     _, meta = load_checkpoint(out / "checkpoint.npz")  # readable: never half-written
-    assert meta["clock"]["steps"] % 200 == 0
+    killed_at = meta["clock"]["steps"]
+    assert killed_at % 200 == 0 and 0 < killed_at < json.loads(ref.stdout)["steps"]
     res = _cli("--resume", "--out", str(out), "--no-progress", "--json")
     assert res.returncode == 0, res.stderr
     a, b = json.loads(ref.stdout), json.loads(res.stdout)
