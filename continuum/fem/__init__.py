@@ -4,15 +4,16 @@ Modules: :mod:`~continuum.fem._dolfinx` (every difference between dolfinx 0.5.2 
 :mod:`~continuum.fem.mesh` (gmsh mesh -> dolfinx), :mod:`~continuum.fem.solvers` (PETSc direct solver),
 :mod:`~continuum.fem.materials` (the mixed neo-Hookean law), :mod:`~continuum.fem.lame` (Lame hollow
 sphere, the stack's smoke test), :mod:`~continuum.fem.blister` (eq. (7): the gel inflated over a
-delaminated disc), :mod:`~continuum.fem.cohesive` (the cohesive gel-glass interface: r_b emerges) and
+delaminated disc), :mod:`~continuum.fem.cohesive_law` (the gel-glass traction–separation law),
+:mod:`~continuum.fem.cohesive` (delamination on that interface: r_b emerges) and
 :mod:`~continuum.fem.table` (the f(x) table with error bars).
 """
 
-from continuum.fem import blister, cohesive, lame, materials, mesh, solvers, table
+from continuum.fem import blister, cohesive, cohesive_law, lame, materials, mesh, solvers, table
 from continuum.fem.blister import Blister, State, cavity_volume
 from continuum.fem.cohesive import CohesiveBlister, Delamination, delaminate, trajectory, volume_path
 from continuum.fem.table import build_extrapolated_table, fem_path
 
-__all__ = ["blister", "cohesive", "lame", "materials", "mesh", "solvers", "table",
+__all__ = ["blister", "cohesive", "cohesive_law", "lame", "materials", "mesh", "solvers", "table",
            "Blister", "State", "cavity_volume", "CohesiveBlister", "Delamination", "delaminate",
            "trajectory", "volume_path", "build_extrapolated_table", "fem_path"]

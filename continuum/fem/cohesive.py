@@ -8,39 +8,12 @@ traction–separation law, so the crack front is wherever the law says the inter
 Units: lengths r_i, stresses mu, energies mu r_i^3. The fracture energy follows from the modulus
 number M = 3 mu r_i / (2 pi Gamma) of eq. (14):  Gamma / (mu r_i) = 3 / (2 pi M).
 
-Traction–separation law (cubic, mixed mode, irreversible)
-    opening        delta_n = u_z (lift-off), delta_t = u_r (slip); the glass is rigid and at rest;
-    effective      lambda = sqrt(<delta_n>_+^2 + beta^2 delta_t^2)        (beta = 1: mode-blind);
-    envelope       t(k) = (27/4) sigma_max s (1 - s)^2,  s = k / delta_c,  for k < delta_c, else 0,
-                   so the peak is sigma_max at k = delta_c / 3 and the area Gamma = (9/16) sigma_max
-                   delta_c; phi(k) = int_0^k t is its potential and S(k) = t(k) / k its secant;
-    history        kappa = max(kappa_hist, lambda),  kappa_hist the largest lambda reached so far;
-    energy density psi(lambda; kappa) = phi(kappa) - S(kappa) kappa^2 / 2 + S(kappa) lambda^2 / 2:
-                   for lambda = kappa it is phi (loading); below it the damaged spring unloads
-                   linearly to the origin and D = phi(kappa) - S(kappa) kappa^2 / 2 is dissipated;
-    contact        K0 <delta_n>_-^2 / 2 with K0 = S(0) (the gel does not enter the glass; the normal
-                   stiffness is continuous through delta_n = 0 and contact never damages).
-
-Why this law: (i) the traction vanishes at the finite opening delta_c, so "r_b = where the cohesive
-traction has vanished" is a sharp definition; (ii) the envelope is C1 (no corner at the peak, zero
-slope where it ends) and psi is C1 across loading/unloading, which is what Newton needs: a bilinear
-law (corners at the peak and at delta_f) was tried first and made Newton cycle between branches at
-the onset of delamination (12-iteration failures down to volume steps of 1e-4 at M = 10, sigma_max =
-mu, level 0); (iii) as sigma_max grows at fixed Gamma the cohesive length l_c = E* Gamma /
-sigma_max^2 (E* = 4 mu, plane-strain modulus at nu = 1/2) and the compliance of the intact interface
-(1 / K0 = 4 delta_c / (27 sigma_max)) both vanish, so the model tends to the clamped, sharp-crack
-energy model. An exponential law never fully breaks (no sharp r_b).
+The interface law (energy per area, traction, fracture energy, critical opening, cohesive length,
+irreversibility, contact) and its derivation: :mod:`continuum.fem.cohesive_law`.
 
 Where the interface has "opened" the biofilm fills the gap, so the pressure acts there too: the
 cavity volume is V(u) = int_defect + int_interface chi, with the opened indicator chi a continuous
-function of the current kappa (so V(u) is differentiated with everything else and the tangent stays
-the exact Hessian of the Lagrangian; why not a 0/1 switch or a lagged chi: :func:`opened_indicator`).
-Three definitions are offered, from the earliest to the latest: ``"damage"`` (chi = 1 - S / K0 =
-s (2 - s), s = kappa / delta_c, the secant damage; default, the smoothest for Newton), ``"opening"``
-(chi = s) and ``"softening"`` (chi rises smoothly from 0 at the peak traction, s = 1/3, to 1 where the
-traction is gone, s = 1). A later start (from s = 2/3) makes Newton fail at the onset: because V(u)
-depends on chi(kappa(u)), the pressure also acts on the interface with a traction of order
-P s chi'(s), which for a steep chi exceeds sigma_max when P ~ sigma_max.
+function of the current kappa (``opened``: :func:`continuum.fem.cohesive_law.opened_indicator`).
 """
 
 import dataclasses
@@ -54,19 +27,17 @@ from mpi4py import MPI
 
 from biofilm import validate
 from continuum.fem.blister import Blister, cavity_volume
+from continuum.fem.cohesive_law import (OPENED, CubicLaw, cohesive_length, critical_opening,
+                                        fracture_energy, interface_energy_density, opened_indicator)
 from meshes.interface import AXIS, DEFECT, INTERFACE, interface_msh
 
-__all__ = ["fracture_energy", "cohesive_length", "critical_opening", "CubicLaw",
-           "effective_opening_squared", "envelope", "interface_energy_density", "opened_indicator",
+# The law's names used by callers of this module (fracture_energy, OPENED) stay importable here.
+__all__ = ["OPENED", "fracture_energy", "cohesive_length", "critical_opening", "CubicLaw",
            "CohesiveBlister", "Sample", "volume_path", "trajectory", "default_fine_radius",
            "Delamination", "delaminate"]
 
-# Where the biofilm pressure acts on the interface, as chi(s), s = kappa / delta_c (module docstring).
-OPENED_RAMP_START = {"damage": None, "opening": 0.0, "softening": 1.0 / 3.0}
-OPENED = tuple(OPENED_RAMP_START)
 DEFAULT_SIGMA_MAX = 1.0  # units of mu
 DEFAULT_LEVEL = 0
-CONTACT_STIFFNESS = 100.0  # floor of the compression penalty, mu / r_i
 # Base cell size at level 0: min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH), halved per level.
 # Measured (M = 10, sigma_max = mu, to V = 1e3; docs/benchmarks.md): r_b of l_c / 2.5 differs from
 # that of l_c / 10 by at most 5.4e-3 along the whole path (l_c / 5: 2e-4), at a quarter of the dofs
@@ -90,117 +61,6 @@ STEP_OVER_FACTORS = (1.05, 1.1, 1.25, 1.5, 2.0)
 # 6.3e-3 along the path (about one base cell; the level study's l_c / 2.5 against l_c / 10 is
 # 5.4e-3), energy balance 2.4e-3 against 1.1e-3; 1.0 saves only 10 % more (211 s) at 7.0e-3.
 DEFAULT_GRADING = 0.5
-
-
-def fracture_energy(M):
-    """Gamma / (mu r_i) = 3 / (2 pi M), the definition of M in eq. (14) solved for Gamma."""
-    return 3.0 / (2.0 * math.pi * validate.positive("M", M))
-
-
-def cohesive_length(Gamma, sigma_max, nu=0.5):
-    """l_c = E* Gamma / sigma_max^2 with E* = 2 mu / (1 - nu) (units of r_i, mu = 1)."""
-    return 2.0 / (1.0 - nu) * Gamma / sigma_max**2
-
-
-def critical_opening(gamma, sigma_max):
-    """delta_c = 16 Gamma / (9 sigma_max): where the cubic envelope's traction vanishes
-    (Gamma = (9/16) sigma_max delta_c). Works on floats, arrays and UFL expressions."""
-    return 16.0 * gamma / (9.0 * sigma_max)
-
-
-@dataclasses.dataclass(frozen=True)
-class CubicLaw:
-    """Cubic mixed-mode traction–separation law (module docstring), units of mu and r_i.
-
-    Parameters
-    ----------
-    Gamma : float
-        Fracture energy (area under the traction envelope).
-    sigma_max : float
-        Strength (peak traction).
-    beta : float
-        Weight of the tangential opening in the effective opening.
-    """
-
-    Gamma: float
-    sigma_max: float
-    beta: float = 1.0
-
-    def __post_init__(self):
-        validate.positive("Gamma", self.Gamma)
-        validate.positive("sigma_max", self.sigma_max)
-        if not (math.isfinite(self.beta) and self.beta >= 0.0):
-            raise ValueError(f"beta must be finite and >= 0, got {self.beta!r}")
-
-    @property
-    def delta_c(self):
-        """Opening at which the traction vanishes, 16 Gamma / (9 sigma_max)."""
-        return critical_opening(self.Gamma, self.sigma_max)
-
-    @property
-    def K0(self):
-        """Initial (intact) stiffness S(0) = 27 sigma_max / (4 delta_c)."""
-        return 27.0 * self.sigma_max / (4.0 * self.delta_c)
-
-
-def effective_opening_squared(u, beta):
-    """lambda^2 = <u_z>_+^2 + beta^2 u_r^2 on the base z = 0 (the glass is at rest).
-
-    Written as u_z^2 - <u_z>_-^2: the same value, but at u_z = 0 exactly (every node of the base at
-    the undeformed start) UFL differentiates the conditional on one side only, and with <u_z>_+^2
-    that side has no normal stiffness, so Newton's first step saw a base free to move vertically
-    (46 iterations with cutbacks for the first volume step at level 0, M = 10).
-    """
-    return u[1] ** 2 - ufl.min_value(u[1], 0.0) ** 2 + beta**2 * u[0] ** 2
-
-
-def envelope(kappa, gamma, law):
-    """(phi, S): potential and secant stiffness t / kappa of the cubic envelope at opening kappa.
-
-    ``gamma`` is the local fracture energy (a UFL expression: Gamma times a field for random
-    toughness); delta_c scales with it at fixed sigma_max.
-    """
-    delta_c = critical_opening(gamma, law.sigma_max)
-    s = ufl.min_value(kappa / delta_c, 1.0)
-    c = 27.0 / 4.0 * law.sigma_max
-    phi = c * delta_c * (s**2 / 2 - 2 * s**3 / 3 + s**4 / 4)
-    S = c / delta_c * (1 - s) ** 2
-    return phi, S
-
-
-def interface_energy_density(u, kappa_hist, gamma, law):
-    """(psi, dissipated density, kappa) of the irreversible law at the current u (module docstring)."""
-    lam2 = effective_opening_squared(u, law.beta)
-    # The shift keeps the derivative of sqrt finite at lambda = 0 (the undeformed start); it adds
-    # phi(1e-12 delta_c) ~ 1e-24 Gamma per unit area.
-    delta_c = critical_opening(gamma, law.sigma_max)
-    lam = ufl.sqrt(lam2 + (1e-12 * delta_c) ** 2)
-    kappa = ufl.max_value(kappa_hist, lam)
-    phi, S = envelope(kappa, gamma, law)
-    dissipated = phi - 0.5 * S * kappa**2
-    K0 = 27.0 * law.sigma_max / (4.0 * delta_c)
-    # At least CONTACT_STIFFNESS mu / r_i: a weak, tough interface (M = 0.01, sigma_max = mu has
-    # K0 = 0.08) would otherwise let the gel sink deep into the glass.
-    contact = 0.5 * ufl.max_value(K0, CONTACT_STIFFNESS) * ufl.min_value(u[1], 0.0) ** 2
-    return dissipated + 0.5 * S * lam2 + contact, dissipated, kappa
-
-
-def opened_indicator(kappa, gamma, law, opened):
-    """chi in [0, 1]: where the biofilm fills the gap (see module docstring).
-
-    chi is a continuous function of the current kappa = max(kappa_hist, lambda(u)). Two cheaper
-    variants were measured and rejected (M = 10, sigma_max = mu, level 0, to V = 3): a 0/1
-    indicator switches the pressure on over a node's whole support at once, and Newton then
-    cycles at the first broken node even for volume steps of 1e-4; chi frozen at the last step's
-    history lags the front and loses energy to first order in the step (work - stored energy
-    1.2 %, 6 %, 8 % of the work for steps of 2 %, 10 %, 30 % in V).
-    """
-    s = ufl.min_value(kappa / critical_opening(gamma, law.sigma_max), 1.0)
-    start = OPENED_RAMP_START[opened]
-    if start is None:
-        return 1.0 - (1.0 - s) ** 2
-    ramp = ufl.max_value(s - start, 0.0) / (1.0 - start)
-    return ramp if start == 0.0 else ramp**2 * (3.0 - 2.0 * ramp)  # smoothstep: no corners
 
 
 class CohesiveBlister(Blister):
