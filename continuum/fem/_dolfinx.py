@@ -2,10 +2,15 @@
 
 Debian 12 ships dolfinx 0.5.2 (UFL 2022.2), Debian 13 ships 0.9.0 (UFL 2024.2). Everything that differs
 between them is wrapped here; the rest of the package calls these functions and never branches on
-versions. See ../shared/model/REFERENCE.md ("dolfinx across the Debian releases").
+versions. The differences: 0.5.2 builds elements with UFL (``ufl.FiniteElement``, ``VectorElement``,
+``MixedElement``, ``EnrichedElement``), names spaces ``FunctionSpace``, wraps dofs as ``u.vector`` and
+takes ``jit_params`` / ``form_compiler_params`` and ``apply_lifting(scale=)``; 0.9 builds them with
+``basix.ufl``, names them ``functionspace``, wraps dofs as ``u.x.petsc_vec`` and takes ``jit_options``
+/ ``form_compiler_options`` and ``apply_lifting(alpha=)``; 0.10's gmshio returns a ``MeshData``.
 """
 
 import logging
+import os
 
 import ufl
 import dolfinx
@@ -16,9 +21,22 @@ import dolfinx.io.gmshio
 import dolfinx.mesh
 from petsc4py import PETSc
 
-# FFCx compiles forms through cffi/setuptools, which lowers the root logger to INFO and logs every
-# compiler command line there; a filter on the root logger keeps those lines off stderr.
-logging.getLogger().addFilter(lambda record: record.levelno >= logging.WARNING)
+# FFCx compiles forms with cffi, which raises distutils' verbosity to INFO for the build; setuptools'
+# distutils logs through the ROOT logger (setuptools/_distutils/_log.py: logging.getLogger()), and
+# FFCx's logging.basicConfig() gives the root a stderr handler, so every compiler command line would
+# reach stderr. The filter drops only records below WARNING logged from the build tools' own files;
+# a program's own root-logger messages pass (tests/continuum/fem/test_dolfinx_logging.py).
+_BUILD_TOOLS = frozenset({"setuptools", "distutils", "_distutils", "cffi"})
+
+
+def _not_build_tool_chatter(record):
+    """False for an INFO/DEBUG record logged from setuptools, distutils or cffi source files."""
+    if record.levelno >= logging.WARNING:
+        return True
+    return _BUILD_TOOLS.isdisjoint(os.path.normpath(record.pathname).split(os.sep))
+
+
+logging.getLogger().addFilter(_not_build_tool_chatter)
 
 VERSION = tuple(int(p) for p in dolfinx.__version__.split(".")[:2])
 LEGACY = VERSION < (0, 7)  # 0.5.x: UFL elements, VectorFunctionSpace, u.vector, *_params
