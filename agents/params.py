@@ -1,8 +1,13 @@
 """Parameters of the agent-based model, with documented defaults (units um, h, pN; Pa = pN/um^2).
 
-Where a value comes from is given next to each field: "seed" is Supplementary Notes 1/2 and its
-parameter estimates, "ABM" the same group's public agent code as summarised in REFERENCE.md, and
-"choice" a numerical or modelling choice of this package (explained in docs/agents.md).
+Sources of the values (column "source" of :class:`AgentParams`):
+
+* **seed**: Nijjer et al., Nature Physics 19, 1936 (2023), Supplementary Notes 1-2 and the parameter
+  estimates given with them;
+* **ABM**: the values used by the same group's public agent code, github.com/kmnam/biofilm-ABMs
+  (units um and h), for the same two-layer Hertz contact law;
+* **choice**: a modelling or numerical choice of this package, with its reason (docs/agents.md
+  gives the longer ones).
 """
 
 from dataclasses import asdict, dataclass, fields
@@ -18,82 +23,99 @@ PA_S_PER_M = 1.0 / 3.6e9
 class AgentParams:
     """All parameters of one agent-based run.
 
-    Attributes
-    ----------
-    R : float
-        Radius of the cell-matrix composite (um). ABM: 0.8.
-    R_c : float
-        Radius of the rigid inner cell (um), 0 < R_c < R. ABM: 0.35-0.5.
-    E0 : float
-        Contact stiffness of the extracellular matrix, eq. (1) (Pa). ABM: 3900.
-    Ec : float
-        Contact stiffness of the rigid cell, eq. (1) (Pa). ABM: 3.9e5-3.9e6 (lower end used).
-    birth_length : float
-        Length of the cylindrical part at birth (um). ABM: 1.0; division when the volume doubles.
-    growth_rate : float
-        Volume growth rate g (1/h). Seed: 0.6.
-    growth_noise : float
-        Relative s.d. of the per-cell growth rate (choice: 0.1).
-    length_noise : float
-        S.d. of the daughter length split (um). ABM: 0.01.
-    orientation_kappa : float
-        Concentration of the daughter orientation noise (von Mises-Fisher). ABM: 100.
-    septum_time : float
-        Relaxation time (h) in which a daughter's new pole takes up its share of the mother's volume
-        (choice: 0.1 h = 6 min). Daughters are born inside the mother's envelope (same end points);
-        the volume that two hemispherical caps lack there against the cylinder they replace,
-        2 pi R^3 / 3, is kept as a per-cell reserve that turns into length at this rate, so volume
-        is conserved exactly (:mod:`agents.growth`).
-    sigma0 : float
-        Cell-glass adhesion energy per area (pN/um = 1e-6 N/m). ABM: 100.
-    eta : float
-        Cell-glass friction per contact area (pN h/um^3). Seed: 2e12 Pa s/m = 556; ABM: 720.
-    normal_drag_ratio : float
-        Drag against motion normal to the glass, as a multiple of ``eta`` (choice: 1.0).
-    eta_ambient : float
-        Isotropic drag per cell length (pN h/um^2) standing for the viscous matrix (choice: 10;
-        the ABM's 0.072 makes the stable step over 100 times smaller, see docs/agents.md).
-    gel : bool
-        Whether the confining gel is present.
-    gel_E : float
-        Young's modulus of the particle gel (Pa). Seed: mu ~ 1.5 kPa (0.5 % agarose), E = 2.5 mu.
-    R_gel : float
-        Radius of a coarse-grained gel particle (um) in eqs. (3)-(6) (choice: 2.8).
-    gel_spacing : float
-        Lattice spacing of the gel particles (um) (choice: 4.0; with R_gel = 2.8 the largest hole of
-        the lattice admits no cell of radius R = 0.8, see docs/agents.md).
-    gamma_cell_gel : float
-        Cell-gel adhesion energy per area, eq. (4) (pN/um). Not in the seed; choice: = sigma0.
-    Gamma : float
-        Gel-glass adhesion energy per area (pN/um). Seed: 0.02 N/m = 2e4 pN/um.
-    r_i : float
-        Radius of the initial gel-glass defect (um). Seed: 5.
-    gel_bond_opening : float
-        Opening (um) at which a gel-glass bond breaks; its stiffness follows from
-        ``k_b u_c^2 / 2 = Gamma a^2`` (choice: 1.0, a quarter of the lattice spacing).
-    gel_bottom_height : float
-        Height of the centres of the bottom gel layer above the glass (um) (choice: R, so that a
-        cell lying on the glass cannot slip under the bonded bottom layer).
-    gel_drag : float
-        Drag of one gel particle (pN h/um) (choice: 50, a bond relaxes in ~1e-3 h and the
-        gel around the colony in ~0.1 h, fast against the growth time 1/g = 1.7 h).
-    gel_box_factor : float
-        Half-width of the gel box as a multiple of the expected final colony radius (choice: 3).
-    gel_freeze_distance : float
-        Gel particles farther than this from every cell centre line stay frozen (um); <= 0 never
-        freezes (choice: 12).
-    integrator : str
-        "rkc" (default): first-order damped Runge-Kutta-Chebyshev, step set by the displacement rule,
-        stages by the spectral radius; "heun": Heun-Euler with error control by ``tolerance``.
-    tolerance : float
-        Local error tolerance of the adaptive step per step (um). Choice: 0.1 (= R/8): the
-        observables show no trend over 0.02 ... 0.2 um (benchmarks/agents_tolerance.py), and 13
-        generations with 0.1 / 0.1 ended within 3.4 % in r_b, 1 % in height, 0.3 deg in theta and 0.6 %
-        in max overlap of 0.05 / 0.05, at 0.71 of the CPU time (docs/benchmarks.md).
-    max_step_fraction : float
-        Maximum displacement per step as a fraction of R. Choice: 0.1 (see ``tolerance``).
-    dt_initial, dt_max, dt_min : float
-        Step bounds (h).
+    Symbols are those of eqs. (1)-(6) of the seed's Supplementary Notes 1 where it names the
+    quantity ("-" where it does not). Units: um, h, pN, Pa = pN/um^2; energy per area pN/um =
+    1e-6 N/m; friction per area pN h/um^3 = 3.6e9 Pa s/m.
+
+    ======= =================== ================================= ========= ===============================
+    symbol  field               meaning                           unit      source
+    ======= =================== ================================= ========= ===============================
+    R       R                   radius of the cell-matrix         um        ABM: 0.8
+                                composite, eqs. (1)-(3)
+    R_c     R_c                 radius of the rigid inner cell    um        ABM: 0.35-0.5; 0.5 used
+                                (between 0 and R), eqs. (1), (3)
+    E_0     E0                  contact stiffness of the matrix,  Pa        ABM: 3900
+                                eqs. (1), (3)
+    E_c     Ec                  contact stiffness of the rigid    Pa        ABM: 3.9e5-3.9e6; the lower end
+                                cell, eqs. (1), (3)                         (the stiffest contacts set the
+                                                                            step)
+    l_0     birth_length        cylinder length (caps excluded)   um        ABM: 1.0
+                                at birth; a cell divides when its
+                                volume doubles
+    g       growth_rate         volume growth rate, dV/dt = g V   1/h       seed: 0.6
+    -       growth_noise        relative s.d. of the per-cell     1         choice: 0.1, so that divisions
+                                rate g_i = g (1 + growth_noise              do not stay synchronous
+                                xi), xi ~ N(0, 1)
+    -       length_noise        s.d. of the daughters' length     um        ABM: 0.01
+                                split
+    kappa   orientation_kappa   von Mises-Fisher concentration of 1         ABM: 100
+                                the daughters' orientation noise
+    -       septum_time         time in which a daughter's        h         choice: 0.1 (a new pole forms
+                                reserve (its half of the 2 pi R^3           over minutes; daughters born
+                                / 3 that the two new poles lack)            inside the mother's envelope
+                                turns into length,                          conserve volume exactly)
+                                :mod:`agents.growth`
+    sigma_0 sigma0              cell-glass adhesion energy per    pN/um     ABM: 100
+                                contact area
+    eta_ABS eta                 cell-glass friction per contact   pN h/um^3 ABM: 720 (seed: 2e12 Pa s/m =
+                                area (force eta v when sliding)             556)
+    -       normal_drag_ratio   drag against motion normal to the 1         choice: 1 (the adhesins resist
+                                glass, in units of the sliding              peeling as they resist sliding)
+                                friction
+    -       eta_ambient         isotropic drag per cell length    pN h/um^2 choice: 10 (the ABM's 0.072
+                                (the viscous matrix)                        makes the stable step over 100x
+                                                                            smaller; 10 is a few % of a
+                                                                            basal cell's friction)
+    -       gel                 whether the confining gel is      -         -
+                                present
+    E_ABS   gel_E               Young's modulus of the particle   Pa        seed: E = 2 (1 + 1/4) mu with
+                                gel                                         mu = 1.5 kPa at 0.5 % agarose
+                                                                            (log10 mu = 2.7 log10 c + 9.4)
+                                                                            and the lattice's Poisson ratio
+                                                                            1/4
+    R_gel   R_gel               contact radius of a               um        choice: 2.8 = 0.7 gel_spacing:
+                                coarse-grained gel particle, eqs.           no hole of the lattice lets a
+                                (3)-(6)                                     cell of radius R through
+    -       gel_spacing         spacing of the simple-cubic gel   um        choice: 4.0 (a few cell
+                                lattice                                     diameters: the gel is
+                                                                            coarse-grained)
+    gamma   gamma_cell_gel      gamma_cell-gel: cell-gel adhesion pN/um     choice: = sigma0 (the seed
+                                energy per area, eq. (4)                    gives no value)
+    Gamma   Gamma               gel-glass adhesion energy per     pN/um     seed: 0.02 N/m = 2e4 pN/um
+                                area
+    r_i     r_i                 radius of the initial gel-glass   um        seed: 5
+                                defect
+    u_c     gel_bond_opening    opening at which a gel-glass bond um        choice: 1.0, a quarter of the
+                                breaks; its stiffness k_b from              spacing (a bond as soft as the
+                                k_b u_c^2 / 2 = Gamma                       gel's springs lets the colony
+                                gel_spacing^2                               lift the gel without debonding)
+    -       gel_bottom_height   height of the bottom gel layer's  um        choice: R, so that a cell lying
+                                centres above the glass                     on the glass cannot slip under
+                                                                            the bonded bottom layer
+    -       gel_drag            drag of one gel particle          pN h/um   choice: 50 (a bond relaxes in
+                                                                            ~1e-3 h, the gel around the
+                                                                            colony in ~0.1 h, fast against
+                                                                            1/g = 1.7 h)
+    -       gel_box_factor      half-width and height of the gel  1         choice: 3 (its side and top
+                                box over the expected final                 faces are held fixed: the far
+                                colony radius                               field)
+    -       gel_freeze_distance gel particles farther than this   um        choice: 12 (the cells'
+                                from every cell centre line stay            trajectory agrees with an
+                                frozen; <= 0 never freezes                  all-mobile gel within 0.02 R,
+                                                                            tested)
+    -       integrator          "rkc": damped                     -         choice: "rkc" (stiff contacts
+                                Runge-Kutta-Chebyshev, stages               cost ~sqrt(rho dt) evaluations
+                                from the spectral radius rho;               per step instead of rho dt)
+                                "heun": Heun-Euler pair
+    -       tolerance           local error allowed per step, as  um        choice: 0.1 = R/8 (the
+                                the largest displacement of a               observables show no trend over
+                                cell end or particle                        0.02-0.2 um,
+                                                                            benchmarks/agents_tolerance.py)
+    -       max_step_fraction   largest displacement per step     1         choice: 0.1
+                                over R
+    -       dt_initial, dt_max, first, largest and smallest step  h         choice: 1e-4, 5e-3, 1e-9
+            dt_min
+    ======= =================== ================================= ========= ===============================
     """
 
     R: float = 0.8
