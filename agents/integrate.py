@@ -18,9 +18,9 @@ import math
 import numba as nb
 import numpy as np
 
-from agents.forces import (K_R, K_RGEL, PairBuffers, assemble, assemble_with_lists, build_lists,
-                           lists_after_division, lists_still_valid_with_slack, pack)
-from agents.forces import use_threads
+from agents.forces import K_R, K_RGEL, PairBuffers, assemble, assemble_with_lists, pack
+from agents.neighbours import build_lists, lists_after_division, lists_still_valid_with_slack
+from agents.threads import use_threads
 from agents.mobility import cell_velocities
 from agents.substrate import ADHESION_REGULARISATION
 

@@ -20,8 +20,7 @@ import numba as nb
 import numpy as np
 
 from agents.contacts import cell_cell_contact
-from agents.forces import grid_for
-from agents.neighbours import bin_coords, build_cell_list
+from agents.neighbours import bin_coords, build_cell_list, grid_for
 
 
 @nb.njit(cache=True)

@@ -16,7 +16,7 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
-from agents.forces import build_lists  # noqa: E402
+from agents.neighbours import build_lists  # noqa: E402
 from agents.simulation import Simulation  # noqa: E402
 
 

@@ -330,7 +330,8 @@ def test_verlet_lists_reused_across_moves_give_bit_identical_forces():
     # lists built once with a skin and reused while things move, turn and grow less than the skin
     # allows must give the very same bits as lists built for the current state and as all pairs
     # (sorted rows: same summation order; pairs out of contact add exact zeros)
-    from agents.forces import assemble_with_lists, build_lists, lists_still_valid
+    from agents.forces import assemble_with_lists
+    from agents.neighbours import build_lists, lists_still_valid
 
     rng = np.random.default_rng(13)
     kp = pack(P, 1000.0)
@@ -372,28 +373,28 @@ def test_verlet_lists_reused_across_moves_give_bit_identical_forces():
 def test_list_build_threaded_or_with_cut_rows_gives_the_same_lists(monkeypatch):
     # rows found in parallel into fixed-capacity buffers; a row longer than the capacity is
     # retried, so tiny capacities, the threaded search and the serial one give the same lists
-    from agents import forces
+    from agents import neighbours
 
     rng = np.random.default_rng(14)
     cpos, cori, clen, gpos, *_ = _random_gel_scene(rng, 200, 300)
     mobile = np.arange(0, len(gpos), 3, dtype=np.int64)
     args = (cpos, cori, clen, gpos, mobile, P.R, P.R_gel, 0.6, True)
-    reference = forces.build_lists(*args, parallel=False)
+    reference = neighbours.build_lists(*args, parallel=False)
     assert reference[1].shape[0] > 2 * len(cpos) and reference[4].shape[0] > len(cpos)
     for parallel in (False, True):
-        got = forces.build_lists(*args, parallel=parallel)
+        got = neighbours.build_lists(*args, parallel=parallel)
         for a, b in zip(reference, got):
             np.testing.assert_array_equal(a, b)
-    monkeypatch.setattr(forces, "LIST_CAPACITY", (1, 1))
-    for a, b in zip(reference, forces.build_lists(*args, parallel=True)):
+    monkeypatch.setattr(neighbours, "LIST_CAPACITY", (1, 1))
+    for a, b in zip(reference, neighbours.build_lists(*args, parallel=True)):
         np.testing.assert_array_equal(a, b)
     # every listed pair is within range, and every pair within range is listed
     d_cc = reference[1].shape[0]
     brute = sum(1 for i in range(len(cpos)) for j in range(len(cpos)) if i != j
-                and forces._segment_gap2(cpos, cori, clen, i, j) < (2 * P.R + 0.6) ** 2)
+                and neighbours._segment_gap2(cpos, cori, clen, i, j) < (2 * P.R + 0.6) ** 2)
     assert d_cc == brute
     brute = sum(1 for i in range(len(cpos)) for g in range(len(gpos))
-                if forces._point_gap2(*gpos[g], cpos, cori, clen, i) < (P.R + P.R_gel + 0.6) ** 2)
+                if neighbours._point_gap2(*gpos[g], cpos, cori, clen, i) < (P.R + P.R_gel + 0.6) ** 2)
     assert reference[4].shape[0] == brute
 
 
@@ -401,7 +402,7 @@ def test_lists_hold_the_gel_particles_in_the_skin_band_beyond_the_outermost_cell
     # the list search reaches range plus skin beyond the outermost cells on every side: particles
     # in the skin band past the cells' ends (once missed below the lowest cell: the search grid's
     # margin was the range alone)
-    from agents import forces
+    from agents import neighbours
 
     R, Rg, skin = P.R, P.R_gel, 0.6
     cpos = np.array([[0.0, 0.0, 1.0], [3.0, 0.5, 1.0]])
@@ -412,11 +413,11 @@ def test_lists_hold_the_gel_particles_in_the_skin_band_beyond_the_outermost_cell
                      [0.0, gap, 1.0], [0.0, 0.0, 1.0 + gap], [0.0, 20.0, 1.0]])
     mobile = np.arange(len(gpos), dtype=np.int64)
     expected = [{g for g in range(len(gpos))
-                 if forces._point_gap2(*gpos[g], cpos, cori, clen, i) < (R + Rg + skin) ** 2}
+                 if neighbours._point_gap2(*gpos[g], cpos, cori, clen, i) < (R + Rg + skin) ** 2}
                 for i in range(2)]
     assert {0, 2, 3, 4} <= expected[0] and 1 in expected[1] and 5 not in expected[0] | expected[1]
     for parallel in (False, True):
-        lists = forces.build_lists(cpos, cori, clen, gpos, mobile, R, Rg, skin, True,
+        lists = neighbours.build_lists(cpos, cori, clen, gpos, mobile, R, Rg, skin, True,
                                    parallel=parallel)
         cg_start, cg_nbr = lists[3], lists[4]
         for i in range(2):
@@ -427,7 +428,7 @@ def test_lists_after_division_hold_every_pair_in_range():
     # divide a third of the cells of a random scene after lists were built and the cells moved a
     # little: the carried-over lists must contain every pair the fresh (skin 0) lists contain, and
     # be valid exactly while the slack bound says so
-    from agents import forces
+    from agents import neighbours
     from agents.growth import divide
     from agents.state import Cells
 
@@ -436,7 +437,7 @@ def test_lists_after_division_hold_every_pair_in_range():
     clen = clen + 2.0  # long enough to divide into two cells inside the envelope
     mobile = np.arange(0, len(gpos), 2, dtype=np.int64)
     skin = 0.6
-    lists = forces.build_lists(cpos, cori, clen, gpos, mobile, P.R, P.R_gel, skin, True)
+    lists = neighbours.build_lists(cpos, cori, clen, gpos, mobile, P.R, P.R_gel, skin, True)
     slack = np.zeros(len(cpos))
     moved = cpos + rng.normal(size=cpos.shape) * 0.005
     turned = cori + rng.normal(size=cori.shape) * 0.002
@@ -444,14 +445,14 @@ def test_lists_after_division_hold_every_pair_in_range():
     before = Cells(moved, turned, clen + 0.01, clen / 2, np.ones(len(cpos)), np.zeros(len(cpos), dtype=np.int64))
     which = np.arange(0, len(cpos), 3, dtype=np.int64)
     after = divide(before, which, np.random.default_rng(1), P)
-    patched, r_pos, r_ori, r_len, r_slack = forces.lists_after_division(
+    patched, r_pos, r_ori, r_len, r_slack = neighbours.lists_after_division(
         len(gpos), mobile, lists[0], lists[1], lists[3], lists[4], which, before.pos, before.ori,
         before.length, after.pos, after.ori, after.length, cpos, cori, clen, slack)
     assert r_slack[which].min() > 0 and np.all(r_slack[len(cpos):] > 0), r_slack
     assert 2 * r_slack.max() < skin, r_slack.max()
-    assert forces.lists_still_valid_with_slack(after.pos, after.ori, after.length, gpos, mobile, r_pos,
+    assert neighbours.lists_still_valid_with_slack(after.pos, after.ori, after.length, gpos, mobile, r_pos,
                                                r_ori, r_len, gpos[mobile], r_slack, skin)
-    fresh = forces.build_lists(after.pos, after.ori, after.length, gpos, mobile, P.R, P.R_gel, 0.0,
+    fresh = neighbours.build_lists(after.pos, after.ori, after.length, gpos, mobile, P.R, P.R_gel, 0.0,
                                True)
 
     def pairs(ls, which_list):
@@ -471,13 +472,13 @@ def test_lists_after_division_hold_every_pair_in_range():
     # a daughter that then moves by the skin invalidates them
     far = after.pos.copy()
     far[len(cpos)] += [skin, 0.0, 0.0]
-    assert not forces.lists_still_valid_with_slack(far, after.ori, after.length, gpos, mobile, r_pos,
+    assert not neighbours.lists_still_valid_with_slack(far, after.ori, after.length, gpos, mobile, r_pos,
                                                    r_ori, r_len, gpos[mobile], r_slack, skin)
 
 
 def test_lists_are_invalidated_by_a_rotation_alone():
     # a long cell turning about its centre sweeps its ends past the skin without moving its centre
-    from agents.forces import lists_still_valid
+    from agents.neighbours import lists_still_valid
 
     pos = np.zeros((2, 3))
     ori = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
