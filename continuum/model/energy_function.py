@@ -15,22 +15,27 @@ power laws are reproduced exactly.
 
 Outside the table:
 
-* ``x < x_min``: the exact linear-elastic (Sneddon) asymptote of REFERENCE.md, f -> 3/4 x^2,
-  p -> 3/2 x, F -> 3/4 x^2, h -> 3 x / (2 pi), multiplied by (1 + c_q x) with c_q chosen per
-  quantity so that q is continuous at x_min; the correction vanishes as x -> 0.
+* ``x < x_min``: the exact linear-elastic limit, f -> 3/4 x^2, p -> 3/2 x, F -> 3/4 x^2,
+  h -> 3 x / (2 pi), multiplied by (1 + c_q x) with c_q chosen per quantity so that q is continuous
+  at x_min; the correction vanishes as x -> 0. Source: an incompressible gel bonded to a rigid
+  substrate has Dundurs parameter beta = 0, so it deforms like one half of a pressurised
+  penny-shaped crack (Sneddon, Proc. R. Soc. A 187, 229 (1946)): u_z = (p r_b / (pi mu))
+  (1 - r^2/r_b^2)^(1/2), V = 2 p r_b^3 / (3 mu), U_e = p V / 2.
 * ``x > x_max``: if the table's header carries the fitted large-x asymptote
   (``# asymptote f = p_inf x - 2 c x^(1/2) + d: p_inf=... c=... d=...``, written by ``biofilm
   f-table``), f = p_inf x - 2 c x^(1/2) + d + k x + e, p = p_inf - c x^(-1/2) + k,
-  F = c x^(1/2) - d - e, with the two constants k, e (far below the fit's uncertainty) making f and F
-  continuous at x_max; F = x f' - f holds exactly. Without it: F = a x^b and h = a_h x^(b_h), with
-  the exponents b, b_h fitted (least squares in log-log) to the last ``TAIL_POINTS`` table points
-  and the prefactors set so that F and h are continuous at x_max; f follows from F by integrating
-  (f / x)' = F / x^2 from x_max and p = (f + F) / x. h always uses the power law.
-  ``kernel_data`` (for compiled evaluators) gives the power law a x^b; with an asymptote its a, b
-  match F and its slope at x_max.
+  F = c x^(1/2) - (d + e), with the two constants k, e (far below the fit's uncertainty) making f
+  and F continuous at x_max; F = x f' - f holds exactly. Without it: F = a x^b and h = a_h x^(b_h),
+  with the exponents b, b_h fitted (least squares in log-log) to the last ``TAIL_POINTS`` table
+  points and the prefactors set so that F and h are continuous at x_max; f follows from F by
+  integrating (f / x)' = F / x^2 from x_max and p = (f + F) / x. h always uses the power law.
+
+One evaluator of F: :func:`F_dF_kernel` (Numba-compiled) evaluates F and F' from the PCHIP
+polynomials of ln F, the small-x form and the large-x form above. :meth:`EnergyFunction.F_dF_scalar`
+(the adaptive integrator of eq. (14)) and the compiled regime-map integrator both call it, and the
+vectorised :meth:`EnergyFunction.F` uses the same polynomials and formulas (equal to round-off).
 """
 
-import bisect
 import csv
 import functools
 import math
@@ -38,11 +43,12 @@ import os
 import re
 from pathlib import Path
 
+import numba
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 from scipy.optimize import brentq
 
-__all__ = ["small_x_asymptote", "EnergyFunction", "parse_asymptote", "load_default"]
+__all__ = ["small_x_asymptote", "EnergyFunction", "F_dF_kernel", "parse_asymptote", "load_default"]
 
 #: The shipped FEM table (written by the f-table command, never by this module).
 DEFAULT_TABLE = Path(__file__).resolve().parent.parent / "data" / "f_table.csv"
@@ -55,12 +61,12 @@ REQUIRED_COLUMNS = ("x", "f", "p", "F", "h")
 #: Number of trailing table points used to fit the large-x power laws.
 TAIL_POINTS = 5
 
-# Leading small-x coefficients (REFERENCE.md, linear elasticity): q -> A_q x^n_q.
+# Leading small-x coefficients (linear elasticity, Sneddon 1946, module docstring): q -> A_q x^n_q.
 _SMALL_X = {"f": (0.75, 2), "p": (1.5, 1), "F": (0.75, 2), "h": (1.5 / math.pi, 1)}
 
 
 def small_x_asymptote(name, x):
-    """Exact linear-elastic limit of ``name`` in {'f', 'p', 'F', 'h'} at small x (REFERENCE.md).
+    """Exact linear-elastic limit of ``name`` in {'f', 'p', 'F', 'h'} at small x (Sneddon, 1946).
 
     Parameters
     ----------
@@ -82,6 +88,52 @@ def _fit_power_law(x, q):
     """Least-squares exponent b of q ~ x^b through the given points (log-log)."""
     b, _ = np.polyfit(np.log(x), np.log(q), 1)
     return float(b)
+
+
+#: ``tail[0]`` of :meth:`EnergyFunction.kernel_data`: which large-x form F takes beyond x_max.
+TAIL_ASYMPTOTE = 1.0
+TAIL_POWER_LAW = 0.0
+
+
+@numba.njit(cache=True)
+def F_dF_kernel(x, breaks, coef, c_small, tail):
+    """(F(x), F'(x)) of an :class:`EnergyFunction`: the one evaluator of F used by every integrator.
+
+    Compiled with Numba (the regime-map kernel calls it inline); :meth:`EnergyFunction.F_dF_scalar`
+    calls the same compiled function, so the adaptive integrator of eq. (14) and the map integrator
+    see bit-identical values of F and F' at every x.
+
+    Parameters
+    ----------
+    x : float
+        x = V / r_b^3 > 0.
+    breaks, coef : ndarray
+        PCHIP breakpoints in ln x and coefficients (4, n-1) of ln F(ln x) (scipy's PPoly layout).
+    c_small : float
+        Small-x correction: F = 3/4 x^2 (1 + c_small x) below the table.
+    tail : ndarray, shape (3,)
+        Beyond the table: ``[TAIL_ASYMPTOTE, c, d + e]`` for F = c x^(1/2) - (d + e), or
+        ``[TAIL_POWER_LAW, a, b]`` for F = a x^b (see the module docstring).
+    """
+    lx = math.log(x)
+    if lx < breaks[0]:
+        return 0.75 * x * x * (1.0 + c_small * x), 1.5 * x + 2.25 * c_small * x * x
+    if lx > breaks[-1]:
+        if tail[0] == TAIL_ASYMPTOTE:
+            s = math.sqrt(x)
+            return tail[1] * s - tail[2], 0.5 * tail[1] / s
+        F = tail[1] * x ** tail[2]
+        return F, tail[2] * F / x
+    i = np.searchsorted(breaks, lx, side="right") - 1
+    if i < 0:
+        i = 0
+    if i > coef.shape[1] - 1:
+        i = coef.shape[1] - 1
+    t = lx - breaks[i]
+    lnF = ((coef[0, i] * t + coef[1, i]) * t + coef[2, i]) * t + coef[3, i]
+    dlnF = (3.0 * coef[0, i] * t + 2.0 * coef[1, i]) * t + coef[2, i]
+    F = math.exp(lnF)
+    return F, F / x * dlnF
 
 
 class EnergyFunction:
@@ -123,9 +175,6 @@ class EnergyFunction:
         # ln q(ln x) for each quantity, monotone piecewise cubic (scipy PCHIP).
         self._ln = {k: PchipInterpolator(lx, np.log(v), extrapolate=False) for k, v in cols.items()}
         self._dlnF = self._ln["F"].derivative()
-        self._breaks = [float(b) for b in self._ln["F"].x]
-        self._coef = [tuple(float(c) for c in col) for col in self._ln["F"].c.T]
-        self._n_pieces = len(self._coef)
         # Small-x matching coefficients c_q: q = A x^n (1 + c_q x) continuous at x_min.
         self._c_small = {
             k: (float(v[0]) / float(small_x_asymptote(k, x[0])) - 1.0) / self.x_min
@@ -147,11 +196,21 @@ class EnergyFunction:
             F_a = a["c"] * math.sqrt(xm) - a["d"]
             a["e"] = F_a - float(cols["F"][-1])
             a["k"] = (float(cols["f"][-1]) - f_a - a["e"]) / xm
+            # F = c x^(1/2) - (d + e) beyond x_max, one constant so every evaluator rounds alike
+            a["d_plus_e"] = a["d"] + a["e"]
             self.asymptote = a
-            # the compiled evaluators' power law, tangent to F at x_max
+            # the local exponent of F at x_max and the power law tangent to F there (reported
+            # by repr; F itself follows the asymptote)
             F_m = float(cols["F"][-1])
             self.b_tail = 0.5 * a["c"] * math.sqrt(xm) / F_m
             self.a_tail = F_m / xm ** self.b_tail
+            tail = (TAIL_ASYMPTOTE, a["c"], a["d_plus_e"])
+        else:
+            tail = (TAIL_POWER_LAW, self.a_tail, self.b_tail)
+        pp = self._ln["F"]
+        self._kernel = (np.ascontiguousarray(pp.x, dtype=float),
+                        np.ascontiguousarray(pp.c, dtype=float), float(self._c_small["F"]),
+                        np.array(tail, dtype=float))
 
     # ----------------------------------------------------------------- constructors
     @classmethod
@@ -235,7 +294,7 @@ class EnergyFunction:
         if a is not None:
             s = np.sqrt(x)
             if name == "F":
-                return a["c"] * s - a["d"] - a["e"]
+                return a["c"] * s - a["d_plus_e"]
             if name == "p":
                 return a["p_inf"] - a["c"] / s + a["k"]
             return (a["p_inf"] + a["k"]) * x - 2 * a["c"] * s + a["d"] + a["e"]
@@ -310,8 +369,8 @@ class EnergyFunction:
         for i, target in enumerate(v):
             if target >= Fmax:
                 a = self.asymptote
-                if a is not None:  # c sqrt(x) - d - e = target
-                    out[i] = ((target + a["d"] + a["e"]) / a["c"]) ** 2
+                if a is not None:  # c sqrt(x) - (d + e) = target
+                    out[i] = ((target + a["d_plus_e"]) / a["c"]) ** 2
                 else:
                     out[i] = (target / self.a_tail) ** (1.0 / self.b_tail)
                 continue
@@ -328,43 +387,24 @@ class EnergyFunction:
         return float(out[0]) if np.ndim(value) == 0 else out.reshape(np.shape(value))
 
     def F_dF_scalar(self, x):
-        """(F(x), F'(x)) for one float x > 0, without array overhead (the ODE right-hand side).
+        """(F(x), F'(x)) for one float x > 0 (the ODE right-hand side), from :func:`F_dF_kernel`.
 
-        Evaluates the same PCHIP polynomials as :meth:`F` and :meth:`dF` directly; about 10x
-        faster than the vectorised methods for a single point.
+        The same compiled evaluator the regime-map integrator inlines, so both integrators of
+        eq. (14) use one definition of F, including its large-x asymptote.
         """
-        if x < self.x_min:
-            c = self._c_small["F"]
-            return 0.75 * x * x * (1.0 + c * x), 1.5 * x + 2.25 * c * x * x
-        if x > self.x_max:
-            a = self.asymptote
-            if a is not None:
-                s = math.sqrt(x)
-                return a["c"] * s - a["d"] - a["e"], 0.5 * a["c"] / s
-            F = self.a_tail * x ** self.b_tail
-            return F, self.b_tail * F / x
-        lx = math.log(x)
-        i = min(max(bisect.bisect_right(self._breaks, lx) - 1, 0), self._n_pieces - 1)
-        t = lx - self._breaks[i]
-        c0, c1, c2, c3 = self._coef[i]
-        lnF = ((c0 * t + c1) * t + c2) * t + c3
-        dlnF = (3.0 * c0 * t + 2.0 * c1) * t + c2
-        F = math.exp(lnF)
-        return F, F / x * dlnF
+        return F_dF_kernel(x, *self._kernel)
 
     def kernel_data(self):
-        """Arrays describing ln F(ln x) for compiled evaluators (see ``eval_lnF``).
+        """The arguments after x of :func:`F_dF_kernel` describing this F.
 
         Returns
         -------
         tuple
-            (breaks, coef, c_small, a_tail, b_tail): PCHIP breakpoints in ln x, its polynomial
-            coefficients (4, n-1) in scipy's PPoly layout, the small-x correction c_F and the
-            tail power law.
+            (breaks, coef, c_small, tail): PCHIP breakpoints in ln x, the coefficients (4, n-1) of
+            ln F(ln x) in scipy's PPoly layout, the small-x correction c_F and the large-x form
+            (``[TAIL_ASYMPTOTE, c, d + e]`` or ``[TAIL_POWER_LAW, a, b]``).
         """
-        pp = self._ln["F"]
-        return (np.ascontiguousarray(pp.x), np.ascontiguousarray(pp.c), self._c_small["F"],
-                self.a_tail, self.b_tail)
+        return self._kernel
 
     def __repr__(self):
         return (f"EnergyFunction(source={self.source!r}, n={self.x_table.size}, "

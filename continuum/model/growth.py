@@ -45,6 +45,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from biofilm import validate
+from biofilm.errors import SolverError
 from biofilm.files import write_csv_atomic
 from continuum.model import regimes
 from continuum.model.energy_function import load_default
@@ -144,7 +145,15 @@ def quasi_static_radius(V, M, ef=None, r_min=1.0):
         Defaults to the shipped table.
     r_min : float
         Lower bound (1, or the previous radius to impose irreversibility).
+
+    Raises
+    ------
+    ValueError
+        V, M or r_min not finite and > 0.
     """
+    V = validate.positive("V", V)
+    M = validate.positive("M", M)
+    r_min = validate.positive("r_min", r_min)
     ef = load_default() if ef is None else ef
 
     def g(lr):
@@ -281,6 +290,8 @@ def integrate(H, M, V_max, method="adaptive", *, V0=DEFAULT_V0, ef=None, rtol=DE
     ------
     ValueError
         H < 0, M <= 0, V_max <= V0, non-finite input, unknown method.
+    SolverError
+        The adaptive integrator stopped before V_max (never returned as a result).
     """
     H, M, V_max, V0 = check_inputs(H, M, V_max, V0, method)
     steps_per_decade = validate.integer("steps_per_decade", steps_per_decade, minimum=1)
@@ -365,8 +376,9 @@ def _adaptive(H, M, grid, V_star, ef, rtol, atol, ivp_method):
     first = min(1e-3, 0.5 * (s_grid[-1] - s_on))
     sol = solve_ivp(rhs, (s_on, s_grid[-1]), [1.0], method=ivp_method, jac=jac,
                     t_eval=s_grid[moving], rtol=rtol, atol=atol, first_step=first)
-    if sol.status < 0:
-        raise RuntimeError(f"solve_ivp failed: {sol.message}")
+    if sol.status != 0 or sol.y.shape[1] != int(moving.sum()):
+        raise SolverError(f"eq. (14) at H={H!r}, M={M!r}: solve_ivp ({ivp_method}) stopped at "
+                          f"V = {math.exp(sol.t[-1]):.6g} short of V_max: {sol.message}")
     r_out[moving] = sol.y[0]
     return grid, r_out, count[0]
 
