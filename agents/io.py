@@ -1,48 +1,27 @@
 """Files of a run: atomic checkpoints, ParaView snapshots (VTU via meshio), the observables CSV.
 
-Every file is written under a temporary name in the same directory and moved into place with
-``os.replace``, so an interrupted run (even SIGKILL) leaves either the previous or the new file,
-never half of one.
+Every file goes through :mod:`biofilm.files`: written under a temporary name in the same directory,
+flushed and moved into place with ``os.replace``, so an interrupted run (even SIGKILL) leaves either
+the previous or the new file, never half of one.
 """
 
 import csv
+import io
 import json
-import os
-import tempfile
 
 import numpy as np
 
+from biofilm.files import atomic_open, atomic_path, write_npz_atomic
+
 CHECKPOINT = "checkpoint.npz"
 SERIES = "observables.csv"
-
-
-def _atomic_path(path):
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=os.path.basename(path), dir=directory)
-    os.close(fd)
-    return tmp
-
-
-def atomic_write_bytes(path, writer):
-    """Call ``writer(fileobj)`` on a temporary file, fsync it and rename it to ``path``."""
-    tmp = _atomic_path(path)
-    try:
-        with open(tmp, "wb") as fh:
-            writer(fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def save_checkpoint(path, arrays, meta):
     """Write arrays and a JSON-serialisable ``meta`` dict to one .npz, atomically."""
     payload = dict(arrays)
     payload["meta_json"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
-    atomic_write_bytes(path, lambda fh: np.savez(fh, **payload))
+    write_npz_atomic(path, **payload)
 
 
 def load_checkpoint(path):
@@ -59,17 +38,13 @@ def write_series(path, rows):
         return
     keys = list(rows[0].keys())
 
-    def writer(fh):
-        import io as _io
-
-        text = _io.StringIO()
-        w = csv.DictWriter(text, fieldnames=keys)
-        w.writeheader()
-        for row in rows:
-            w.writerow(row)
+    text = io.StringIO()
+    w = csv.DictWriter(text, fieldnames=keys)
+    w.writeheader()
+    for row in rows:
+        w.writerow(row)
+    with atomic_open(path, "wb") as fh:
         fh.write(text.getvalue().encode())
-
-    atomic_write_bytes(path, writer)
 
 
 def write_cells_vtu(path, cells, R):
@@ -104,11 +79,5 @@ def write_gel_vtu(path, gel, lattice):
 def _atomic_meshio(path, mesh):
     import meshio
 
-    tmp = _atomic_path(path)
-    try:
-        meshio.write(tmp, mesh, file_format="vtu")
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_path(path) as target:
+        meshio.write(target, mesh, file_format="vtu")

@@ -1,8 +1,8 @@
 """Figure of a colony: side view (x-z) and bottom view (x-y of the cells touching the glass)."""
 
-import os
-
 import numpy as np
+
+from biofilm.files import save_figure
 
 
 def colony_figure(cells, params, path, gel=None, lattice=None):
@@ -47,7 +47,7 @@ def colony_figure(cells, params, path, gel=None, lattice=None):
     bottom.set_ylabel("y (um)")
     bottom.set_title("bottom view (cells touching the glass)")
     fig.tight_layout()
-    tmp = os.path.join(os.path.dirname(os.path.abspath(path)), ".tmp-" + os.path.basename(path))
-    fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
-    os.replace(tmp, path)
+    try:
+        save_figure(fig, path, dpi=110, format="png")
+    finally:
+        plt.close(fig)

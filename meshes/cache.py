@@ -1,15 +1,17 @@
 """Meshes cached on disk by their parameters.
 
 A mesh is a gmsh ``.msh`` file whose name is a hash of the generator's name and parameters, in
-``$BIOFILM_CACHE`` (default ``~/.cache/biofilm-mechanics``)/meshes. Files are written under a temporary
-name and renamed, so an interrupted build never leaves a half-written mesh behind.
+``$BIOFILM_CACHE`` (default ``~/.cache/biofilm-mechanics``)/meshes. Files are written through
+:func:`biofilm.files.atomic_path` (a hidden temporary name, renamed when complete, removed on failure),
+so an interrupted build leaves neither a half-written mesh nor a temporary file behind.
 """
 
 import hashlib
 import json
 import os
 import pathlib
-import tempfile
+
+from biofilm.files import atomic_path
 
 __all__ = ["cache_dir", "key", "cached_msh"]
 
@@ -32,19 +34,14 @@ def key(kind, params):
 def cached_msh(kind, params, build, directory=None):
     """Return the path of the ``.msh`` for (kind, params), calling ``build(path)`` if it is missing.
 
-    ``build`` receives a temporary path to write; the file is renamed into place only when complete.
+    ``build`` receives a temporary path ending in the target's name (so gmsh sees ``.msh``); the file
+    is renamed into place only when ``build`` returns.
     """
     directory = pathlib.Path(directory) if directory else cache_dir()
     directory.mkdir(parents=True, exist_ok=True)
     target = directory / f"{kind}-{key(kind, params)}.msh"
     if target.exists():
         return target
-    fd, tmp = tempfile.mkstemp(suffix=".msh", dir=directory, prefix=".tmp-")
-    os.close(fd)
-    try:
+    with atomic_path(target) as tmp:
         build(tmp)
-        os.replace(tmp, target)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return target

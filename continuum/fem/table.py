@@ -27,15 +27,14 @@ Rank 0 writes the one CSV, under a temporary name renamed when complete.
 import csv
 import io
 import math
-import os
 import sys
-import tempfile
 import time
 
 import numpy as np
 from mpi4py import MPI
 
 from biofilm import validate
+from biofilm.files import atomic_open
 
 __all__ = ["default_x", "fem_path", "asymptotic_fit", "asymptote", "build_table", "write_csv",
            "extrapolation_weights", "extrapolate", "incompressibility_measure", "path_tasks", "schedule",
@@ -204,7 +203,7 @@ def _extend_with_fit(table, x_missing, summary):
 
 
 def write_csv(path, table, header_lines, columns=None):
-    """Write the table to ``path`` atomically (temporary file in the same directory, then rename)."""
+    """Write the table to ``path`` atomically (:func:`biofilm.files.atomic_open`)."""
     COLUMNS_ = columns or COLUMNS
     buffer = io.StringIO()
     for line in header_lines:
@@ -214,17 +213,8 @@ def write_csv(path, table, header_lines, columns=None):
     for row in table:
         writer.writerow({k: (repr(float(row[k])) if isinstance(row[k], (float, np.floating)) else row[k])
                          for k in COLUMNS_})
-    directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".tmp-", suffix=".csv")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(buffer.getvalue())
-        os.chmod(tmp, 0o644)  # mkstemp makes 0600; the table is data for everyone
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    with atomic_open(path, "w") as fh:
+        fh.write(buffer.getvalue())
 
 
 # ------------------------------------------------------------------------------------------------

@@ -41,10 +41,8 @@ Gamma drops out as well and only eta (with g) is constrained; on the quasi-stati
 (H = 0) only Gamma is.
 """
 
-import json
 import math
 import os
-import tempfile
 import time
 from dataclasses import dataclass, field
 
@@ -55,7 +53,7 @@ from scipy.optimize import least_squares
 from biofilm import validate
 from continuum.model import parameters, regimes
 from continuum.model.energy_function import load_default
-from biofilm.files import save_figure, write_csv_atomic
+from biofilm.files import jsonable, save_figure, write_csv_atomic, write_json_atomic
 from continuum.model.growth import DEFAULT_V0, quasi_static_radius
 
 __all__ = ["Dataset", "agarose_to_modulus", "make_dataset", "read_csv", "predict_rows", "Problem",
@@ -811,23 +809,6 @@ def plot(res, path, *, agarose_law=(parameters.AGAROSE_SLOPE, parameters.AGAROSE
     plt.close(fig)
 
 
-def write_json_atomic(path, obj):
-    """Write ``obj`` as JSON through a temporary file in the same folder and os.replace."""
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".json", dir=folder)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            json.dump(obj, fh, indent=2)
-            fh.write("\n")
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def write_outputs(res, out_dir, summary_dict=None, plot_figure=True, **plot_kwargs):
     """fit.json, fit.csv (fitted vs measured) and fit.png in ``out_dir`` (each atomic)."""
     os.makedirs(out_dir, exist_ok=True)
@@ -841,23 +822,8 @@ def write_outputs(res, out_dir, summary_dict=None, plot_figure=True, **plot_kwar
         plot(res, files["png"], **plot_kwargs)
     s = dict(summary(res) if summary_dict is None else summary_dict)
     s["files"] = files
-    write_json_atomic(files["json"], jsonable(s))
+    write_json_atomic(files["json"], s)
     return files
-
-
-def jsonable(obj):
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, (np.floating, float)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
 
 
 # --------------------------------------------------------------------------- synthetic data
