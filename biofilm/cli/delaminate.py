@@ -5,6 +5,8 @@ import sys
 
 from mpi4py import MPI
 
+from biofilm.files import check_target, write_csv_atomic
+
 from continuum.fem.cohesive import DEFAULT_GRADING, DEFAULT_LEVEL, DEFAULT_SIGMA_MAX, OPENED, delaminate
 
 
@@ -42,6 +44,11 @@ def run(args):
         value = getattr(args, name)
         if value is not None and not value.endswith(".csv"):
             raise ValueError(f"--{name} must name a .csv file, got {value!r}")
+        if value is not None:
+            check_target(value, f"--{name}")
+    if args.save_fields is not None and os.path.exists(args.save_fields) \
+            and not os.path.isdir(args.save_fields):
+        raise ValueError(f"--save-fields {args.save_fields} exists and is not a directory")
     comm = MPI.COMM_WORLD
     bar = None
     if comm.rank == 0 and sys.stderr.isatty():
@@ -68,8 +75,6 @@ def run(args):
     if args.out and comm.rank == 0:
         result.write_csv(args.out)
     if args.profile:
-        from biofilm.files import write_csv_atomic
-
         rows = problems[0].profile()
         if comm.rank == 0:
             write_csv_atomic(args.profile, [f"# biofilm delaminate: deformed base at V={args.V_max!r}; "

@@ -61,4 +61,7 @@ def configure(parser):
 
 def run(args):
     """Run :func:`energy` from parsed arguments."""
+    if args.save_fields is not None and os.path.exists(args.save_fields) \
+            and not os.path.isdir(args.save_fields):
+        raise ValueError(f"--save-fields {args.save_fields} exists and is not a directory")
     return energy(args.x, args.nu, args.level, args.save_fields)

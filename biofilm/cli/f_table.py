@@ -7,6 +7,7 @@ import sys
 from mpi4py import MPI
 
 from biofilm import __version__, validate
+from biofilm.files import check_target
 from continuum.fem.blister import check_nu
 from continuum.fem import table as tb
 
@@ -62,6 +63,7 @@ def run(args):
     nu = check_nu(args.nu)
     if not args.out.endswith(".csv"):
         raise ValueError(f"--out must name a .csv file, got {args.out!r}")
+    check_target(args.out, "--out")
     command = "biofilm f-table " + " ".join(shlex.quote(a) for a in sys.argv[2:] if a != "--json")
     if args.method == "richardson":
         level = validate.integer("level", args.level, minimum=1)

@@ -13,20 +13,26 @@ or compile Numba kernels. Conventions shared by every subcommand:
 * ``--json`` prints exactly one JSON object on stdout; logs and progress go to stderr;
 * bad input prints one line ``error: <message>`` on stderr and exits with status 2, writing nothing
   (the API raises ``ValueError`` with the same message);
-* a solver failure that survives its own recovery (cutback) prints ``error: solver failed: ...``
-  with the failing step and residual history on stderr and exits with status 3;
-* under ``mpirun`` only rank 0 prints.
+* a solver failure (:class:`biofilm.errors.SolverError` and its subclasses: a cap reached, or Newton
+  failing after cutback) prints ``error: solver failed: ...`` as its first stderr line, then, for a
+  :class:`biofilm.errors.ConvergenceError`, one JSON line with the failing step and residual history,
+  and exits with status 3;
+* a file that cannot be read or written (``OSError``) prints one line ``error: <file>: <reason>`` and
+  exits with status 2;
+* under ``mpirun`` only rank 0 prints, except a file error on another rank, which that rank reports
+  as ``error: rank <k>: ...``.
 """
 
 import argparse
 import importlib
 import importlib.util
 import json
-import math
 import os
 import sys
 
 from biofilm import __version__
+from biofilm.errors import ConvergenceError, SolverError
+from biofilm.files import jsonable
 
 # name -> (module, one-line help). A module that is not importable yet is left out of the listing.
 SUBCOMMANDS = {
@@ -53,9 +59,25 @@ class _Parser(argparse.ArgumentParser):
 
 
 def fail(message):
-    """Print ``error: message`` on stderr and exit with status 2."""
-    sys.stderr.write(f"error: {message}\n")
+    """Print ``error: message`` on stderr (rank 0 under MPI) and exit with status 2."""
+    _say(f"error: {message}")
     sys.exit(2)
+
+
+def _say(line):
+    if _mpi_rank() == 0:
+        sys.stderr.write(line + "\n")
+
+
+def _first_line(exc):
+    text = str(exc)
+    return text.splitlines()[0] if text.strip() else exc.__class__.__name__
+
+
+def _os_message(exc):
+    if exc.strerror and exc.filename is not None:
+        return f"{exc.filename}: {exc.strerror}"
+    return _first_line(exc)
 
 
 def _mpi_rank():
@@ -78,18 +100,6 @@ def _available():
             continue
         found[name] = (module, help_text)
     return found
-
-
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if hasattr(obj, "tolist"):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
 
 
 def build_parser(only=None):
@@ -121,21 +131,27 @@ def main(argv=None):
     try:
         result = modules[args.command].run(args)
     except ValueError as exc:
-        fail(str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__)
+        fail(_first_line(exc))
     except KeyboardInterrupt:
         sys.stderr.write("interrupted\n")
         return 130
-    except RuntimeError as exc:
-        if not hasattr(exc, "history"):
-            raise
-        # A solver failure that survived cutback (e.g. continuum.fem.blister.ConvergenceError): the
-        # reason, the failing step and the residual history, and exit status 3 (not bad input).
-        sys.stderr.write(f"error: solver failed: {exc}\n")
-        sys.stderr.write(json.dumps({"step": getattr(exc, "step", None),
-                                     "history": _jsonable(exc.history)}) + "\n")
+    except SolverError as exc:
+        # A computation that stopped at a cap or did not converge after its own recovery: not bad
+        # input, so its own status; the failing step and residual history follow the error line.
+        _say(f"error: solver failed: {_first_line(exc)}")
+        if isinstance(exc, ConvergenceError) and (exc.history or exc.step is not None):
+            _say(json.dumps(jsonable({"step": exc.step, "history": exc.history})))
         return 3
+    except OSError as exc:
+        # A file that cannot be read or written (permission, full disk, missing folder): one line.
+        # Input and solver errors are collective (every rank validates the same input, Newton's
+        # residual is a global reduction), but a file error can be one rank's own: that rank says so.
+        rank = _mpi_rank()
+        sys.stderr.write(f"error: {_os_message(exc)}\n" if rank == 0 else
+                         f"error: rank {rank}: {_os_message(exc)}\n")
+        return 2
     if _mpi_rank() == 0 and result is not None:
-        result = _jsonable(result)
+        result = jsonable(result)
         if args.json:
             sys.stdout.write(json.dumps(result) + "\n")
         else:

@@ -1,8 +1,6 @@
 """``biofilm mesh``: write a blister mesh (gmsh .msh) and print its size."""
 
-import os
-import shutil
-
+from biofilm.files import check_target, copy_file_atomic
 from meshes.blister import blister_msh, describe
 
 
@@ -20,12 +18,12 @@ def run(args):
     """Build (or reuse) the cached mesh; copy it to --out if given."""
     if args.out is not None and not args.out.endswith(".msh"):
         raise ValueError(f"--out must name a .msh file, got {args.out!r}")
+    if args.out is not None:
+        check_target(args.out, "--out")
     path = blister_msh(args.level, args.R_out, args.cells_per_quarter, args.order)
     out = str(path)
     if args.out:
-        os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
-        shutil.copyfile(path, args.out + ".tmp")
-        os.replace(args.out + ".tmp", args.out)
+        copy_file_atomic(path, args.out)
         out = args.out
     info = describe(path)
     info.update({"path": out, "level": args.level, "R_out": args.R_out, "order": args.order})
