@@ -1,11 +1,4 @@
-"""Regime classification and the regime map (compiled kernel, CSV, figure, MPI split)."""
-
-import csv
-import json
-import os
-import shutil
-import subprocess
-import sys
+"""Regime classification (continuum.model.regimes): the balance of the terms of eq. (14)."""
 
 import numpy as np
 import pytest
@@ -44,71 +37,16 @@ def test_friction_fraction_is_the_friction_term_share(ef):
     assert np.allclose(share, traj.friction_fraction, atol=1e-12)
 
 
-def test_kernel_agrees_with_solve_ivp(ef):
-    """The compiled Rosenbrock map kernel reproduces the adaptive solve_ivp trajectory end."""
-    rng = np.random.default_rng(3)
-    M = 10 ** rng.uniform(-1, 3, 25)
-    H = 10 ** rng.uniform(-3, 3, 25)
-    r, V_star, _ = regimes.final_states(M, H, 1e3, ef)
-    for k in range(M.size):
-        ref = growth.integrate(H[k], M[k], 1e3, ef=ef, rtol=1e-11, atol=1e-13)
-        assert r[k] == pytest.approx(ref.r_b[-1], rel=2e-6)
-        if not np.isnan(ref.V_star):
-            assert V_star[k] == pytest.approx(ref.V_star, rel=1e-12)
+def test_regimes_imports_nothing_of_the_model():
+    """One direction: growth imports regimes, regime_map imports growth; regimes imports neither."""
+    import ast
 
-
-def test_map_regions(ef):
-    """Soft gels cavitate, stiff gels with little friction delaminate, large H is friction-limited."""
-    M = regimes.grid_axis("M", 1e-2, 1e3, 12)
-    H = regimes.grid_axis("H", 1e-3, 1e3, 10)
-    rmap = regimes.regime_map(M, H, 1e3, ef)
-    assert rmap.regime.shape == (10, 12)
-    assert np.all(rmap.regime[:, 0] == regimes.CAVITATION)
-    assert rmap.regime[0, -1] == regimes.DELAMINATION
-    assert rmap.regime[-1, -1] == regimes.FRICTION_LIMITED
-    assert np.all(np.isnan(rmap.V_star[:, 0])) and np.all(rmap.r_b[:, 0] == 1.0)
-    # more friction -> smaller footprint, larger contact angle (column by column)
-    assert np.all(np.diff(rmap.r_b, axis=0) <= 1e-9)
-    assert np.all(np.diff(rmap.theta, axis=0) >= -1e-9)
-
-
-def test_map_files(ef, tmp_path):
-    M = regimes.grid_axis("M", 1e-1, 1e2, 5)
-    H = regimes.grid_axis("H", 1e-2, 1e1, 4)
-    rmap = regimes.regime_map(M, H, 1e2, ef)
-    rmap.to_csv(tmp_path / "m.csv")
-    rmap.plot(tmp_path / "m.png")
-    with open(tmp_path / "m.csv") as fh:
-        rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
-    assert len(rows) == 20
-    assert {row["regime"] for row in rows} <= set(regimes.REGIMES)
-    assert (tmp_path / "m.png").stat().st_size > 10000
-    assert sorted(os.listdir(tmp_path)) == ["m.csv", "m.png"]  # no temporary files left
-
-
-@pytest.mark.parametrize("bad", [(0.0, 1.0, 3), (1.0, 0.5, 3), (1.0, 2.0, 0), (float("nan"), 1, 3)])
-def test_grid_axis_rejects_bad_ranges(bad):
-    with pytest.raises(ValueError):
-        regimes.grid_axis("M", *bad)
-
-
-@pytest.mark.mpi
-def test_mpirun_splits_the_grid_and_rank0_writes_the_same_map(ef, tmp_path):
-    biofilm = shutil.which("biofilm", path=os.path.dirname(sys.executable))
-    if shutil.which("mpirun") is None or biofilm is None:
-        pytest.skip("mpirun or the biofilm console script is not available")
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-               OMPI_MCA_rmaps_base_oversubscribe="1")
-    env.pop("BIOFILM_F_TABLE", None)
-    args = ["regime-map", "--n-M", "9", "--n-H", "7", "--no-progress", "--json"]
-    serial = subprocess.run([biofilm, *args, "--out", str(tmp_path / "s.csv")], env=env,
-                            capture_output=True, text=True, timeout=120)
-    assert serial.returncode == 0, serial.stderr
-    par = subprocess.run(["mpirun", "-n", "2", biofilm, *args, "--out", str(tmp_path / "p.csv")],
-                         env=env, capture_output=True, text=True, timeout=120)
-    assert par.returncode == 0, par.stderr
-    lines = par.stdout.splitlines()
-    assert len(lines) == 1  # only rank 0 prints
-    assert json.loads(lines[0])["ranks"] == 2
-    body = [open(tmp_path / n).read().split("\n", 1)[1] for n in ("s.csv", "p.csv")]
-    assert body[0] == body[1]
+    tree = ast.parse(open(regimes.__file__).read())
+    imported = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    imported |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
+    # the lazy re-export of the map's names is the one allowed import, inside __getattr__
+    lazy = {n.module for f in tree.body if isinstance(f, ast.FunctionDef) and f.name == "__getattr__"
+            for n in ast.walk(f) if isinstance(n, ast.ImportFrom)}
+    assert {m for m in imported - lazy if m.startswith("continuum")} == set()
+    assert lazy == {"continuum.model"}
+    assert regimes.regime_map is __import__("continuum.model.regime_map", fromlist=["x"]).regime_map
