@@ -19,7 +19,7 @@ import numba as nb
 import numpy as np
 
 from agents.forces import K_R, K_RGEL, PairBuffers, assemble, assemble_with_lists, pack
-from agents.neighbours import build_lists, lists_after_division, lists_still_valid_with_slack
+from agents.neighbours import NeighbourList
 from agents.threads import use_threads
 from agents.mobility import cell_velocities
 from agents.substrate import ADHESION_REGULARISATION
@@ -228,11 +228,10 @@ class Dynamics:
         self.track_energies = False
         self._no_energies = np.zeros(0)
         self.evaluations = 0
-        # Verlet lists: rebuilt when something moved or grew by more than the skin allows; the
-        # forces do not depend on when they were built (agents.forces.build_lists)
+        # Verlet lists (agents.neighbours): rebuilt when something moved or grew by more than the
+        # skin allows; the forces do not depend on when they were built
         self.skin = 0.6
-        self._lists = None
-        self._ref = None
+        self.lists = None  # NeighbourList of the last build or carry-over
         self.list_builds = 0
         # lists carried over divisions (Dynamics.divided) rather than rebuilt
         self.patch_divisions = True
@@ -257,49 +256,37 @@ class Dynamics:
                      parallel=self.parallel)
             self.evaluations += 1
             return fc, mc, fg, area
-        ref = self._ref
-        if (ref is None or ref[3].shape != mobile.shape or not np.array_equal(ref[3], mobile)
-                or not lists_still_valid_with_slack(cells.pos, cells.ori, cells.length, gpos, mobile,
-                                                    ref[0], ref[4], ref[1], ref[2], ref[5],
-                                                    self.skin)):
-            self._refresh_lists(cells.pos, cells.ori, cells.length, gpos, mobile)
+        self._ensure_lists(cells.pos, cells.ori, cells.length, gpos, mobile)
         assemble_with_lists(cells.pos, cells.ori, cells.length, gpos, mobile, bonded, self.anchor,
-                            start, nbr, k, rest, self.kp, *self._lists, fc, mc, fg, area,
+                            start, nbr, k, rest, self.kp, *self.lists.arrays, fc, mc, fg, area,
                             self.energies, parallel=self.parallel, buffers=self.buffers)
         self.evaluations += 1
         return fc, mc, fg, area
 
-    def _refresh_lists(self, pos, ori, clen, gpos, mobile):
-        self._lists = build_lists(pos, ori, clen, gpos, mobile, self.kp[K_R], self.kp[K_RGEL],
-                                  self.skin, True)
-        # (positions, lengths, mobile gel positions, mobile set, orientations, slack) at the build
-        self._ref = (pos.copy(), clen.copy(), gpos[mobile], mobile.copy(), ori.copy(),
-                     np.zeros(pos.shape[0]))
-        self.list_builds += 1
+    def _ensure_lists(self, pos, ori, clen, gpos, mobile):
+        """Rebuild the neighbour lists unless they still hold every pair in contact."""
+        if self.lists is None or not self.lists.still_valid(pos, ori, clen, gpos, mobile):
+            self.lists = NeighbourList.build(pos, ori, clen, gpos, mobile, self.kp[K_R],
+                                             self.kp[K_RGEL], self.skin)
+            self.list_builds += 1
 
     def divided(self, before, which, after):
         """Carry the neighbour lists over a division of the cells ``which`` of ``before`` (the
         state just before, grown) into ``after`` (:func:`agents.growth.divide`) instead of
-        rebuilding them at the next evaluation (:func:`agents.forces.lists_after_division`: the
-        same forces, bit for bit). At 4226 cells a list build costs 26-38 ms, and a division
+        rebuilding them at the next evaluation (:meth:`agents.neighbours.NeighbourList.after_division`:
+        the same forces, bit for bit). At 4226 cells a list build costs 26-38 ms, and a division
         happens every ten steps or so; with ``patch_divisions = False`` the next evaluation
         rebuilds."""
-        ref = self._ref
-        if not self.patch_divisions or ref is None or ref[0].shape[0] != before.n:
+        if not self.patch_divisions or self.lists is None or self.lists.n_cells != before.n:
             return
         m = self.lattice.n if self.lattice is not None else 0
-        lists, r_pos, r_ori, r_len, r_slack = lists_after_division(
-            m, ref[3], self._lists[0], self._lists[1], self._lists[3], self._lists[4],
-            np.asarray(which, dtype=np.int64), before.pos, before.ori, before.length, after.pos,
-            after.ori, after.length, ref[0], ref[4], ref[1], ref[5])
-        self._lists = lists
-        self._ref = (r_pos, r_len, ref[2], ref[3], r_ori, r_slack)
+        self.lists = self.lists.after_division(m, which, before, after)
         self.patched_divisions += 1
 
     def packed_rate(self, y, clen, gwork, mobile, bonded):
         """(f, (vc, wc, vg)) of the packed state ``y = [pos, ori, mobile gel positions]`` (see
         :func:`pack_rate`); ``gwork`` holds all gel particles and has its mobile rows overwritten
-        from y. Neighbour lists are reused while :func:`agents.forces.lists_still_valid` holds.
+        from y. Neighbour lists are reused while :meth:`NeighbourList.still_valid` holds.
         Falls back to :meth:`velocities` for the all-pairs kernel."""
         n = clen.shape[0]
         nmob = mobile.shape[0]
@@ -322,15 +309,10 @@ class Dynamics:
         pos = y[:3 * n].reshape(n, 3)
         ori = y[3 * n:6 * n].reshape(n, 3)
         start, nbr, k, rest = self.csr
-        ref = self._ref
         # separate calls rather than one fused kernel: a cached Numba function that calls a
         # threaded one crashes when it is loaded from the cache (numba 0.56)
         unpack_gel(y, mobile, gwork, n)
-        if (ref is None or ref[3].shape != mobile.shape or not np.array_equal(ref[3], mobile)
-                or not lists_still_valid_with_slack(pos, ori, clen, gwork, mobile, ref[0], ref[4],
-                                                    ref[1], ref[2], ref[5], self.skin)):
-            self._refresh_lists(pos, ori, clen, gwork, mobile)
-            ref = self._ref
+        self._ensure_lists(pos, ori, clen, gwork, mobile)
         fc = np.empty((n, 3))
         mc = np.empty((n, 3))
         if self._fg.shape != gwork.shape:
@@ -339,7 +321,7 @@ class Dynamics:
         area = np.empty(n)
         energies = self.energies if self.track_energies else self._no_energies
         assemble_with_lists(pos, ori, clen, gwork, mobile, bonded, self.anchor, start, nbr, k, rest,
-                            self.kp, *self._lists, fc, mc, fg, area, energies, parallel=parallel,
+                            self.kp, *self.lists.arrays, fc, mc, fg, area, energies, parallel=parallel,
                             buffers=self.buffers)
         pack_rate(fc, mc, fg, area, clen, ori, mobile, self._mp, f, vc, wc, vg)
         self.evaluations += 1

@@ -40,8 +40,8 @@ import numpy as np
 from agents.geometry import point_segment, segment_segment
 from agents.threads import named_twin, use_threads
 
-__all__ = ["LIST_CAPACITY", "bin_coords", "bin_of", "build_cell_list", "build_lists", "grid_for",
-           "lists_after_division", "lists_still_valid", "lists_still_valid_with_slack"]
+__all__ = ["LIST_CAPACITY", "NeighbourList", "bin_coords", "bin_of", "build_cell_list", "build_lists",
+           "grid_for", "lists_after_division", "lists_still_valid", "lists_still_valid_with_slack"]
 
 
 @nb.njit(cache=True)
@@ -547,3 +547,65 @@ def lists_after_division(m, mobile, cc_start, cc_nbr, cg_start, cg_nbr, which, o
             r_slack[a] = h + e + 1e-9
     return lists, r_pos, r_ori, r_len, r_slack
 
+
+
+class NeighbourList:
+    """The lists of one scene and the reference state they were built for.
+
+    Attributes
+    ----------
+    cc_start, cc_nbr, cc_mirror, cg_start, cg_nbr, gc_start, gc_nbr, gc_src : int arrays
+        The CSR lists of :func:`build_lists` (:attr:`arrays` gives them in the kernels' order).
+    ref_pos, ref_ori, ref_len : the cells' centres, orientations and lengths at the reference.
+    ref_gel : (len(mobile), 3) the mobile gel particles' positions at the build.
+    mobile : the mobile gel particles the lists were built for.
+    slack : (N,) how much of the skin each cell had used when its reference was taken (zero after
+        a build, positive for daughters: :meth:`after_division`).
+    skin : the buffer the lists were built with.
+    """
+
+    def __init__(self, arrays, ref_pos, ref_ori, ref_len, ref_gel, mobile, slack, skin):
+        (self.cc_start, self.cc_nbr, self.cc_mirror, self.cg_start, self.cg_nbr, self.gc_start,
+         self.gc_nbr, self.gc_src) = arrays
+        self.ref_pos, self.ref_ori, self.ref_len = ref_pos, ref_ori, ref_len
+        self.ref_gel = ref_gel
+        self.mobile = mobile
+        self.slack = slack
+        self.skin = skin
+
+    @classmethod
+    def build(cls, cpos, cori, clen, gpos, mobile, R, R_gel, skin, parallel=None):
+        """Lists of the scene with ``skin`` (:func:`build_lists`), the scene copied as reference."""
+        arrays = build_lists(cpos, cori, clen, gpos, mobile, R, R_gel, skin, True, parallel=parallel)
+        return cls(arrays, cpos.copy(), cori.copy(), clen.copy(), gpos[mobile], mobile.copy(),
+                   np.zeros(cpos.shape[0]), skin)
+
+    @property
+    def arrays(self):
+        """The eight list arrays in the order the force kernels take them."""
+        return (self.cc_start, self.cc_nbr, self.cc_mirror, self.cg_start, self.cg_nbr,
+                self.gc_start, self.gc_nbr, self.gc_src)
+
+    @property
+    def n_cells(self):
+        """Number of cells the lists are for."""
+        return self.ref_pos.shape[0]
+
+    def still_valid(self, cpos, cori, clen, gpos, mobile):
+        """True if the lists still hold every pair in contact of the scene (the rebuild rule:
+        the same mobile particles, and :func:`lists_still_valid_with_slack`)."""
+        return (self.mobile.shape == mobile.shape and np.array_equal(self.mobile, mobile)
+                and lists_still_valid_with_slack(cpos, cori, clen, gpos, mobile, self.ref_pos,
+                                                 self.ref_ori, self.ref_len, self.ref_gel,
+                                                 self.slack, self.skin))
+
+    def after_division(self, n_gel, which, before, after):
+        """The lists carried over the division of the cells ``which`` of ``before`` into ``after``
+        (each with ``pos``, ``ori``, ``length``; :func:`lists_after_division`) among ``n_gel`` gel
+        particles. The gel reference and the mobile set are kept."""
+        arrays, r_pos, r_ori, r_len, r_slack = lists_after_division(
+            n_gel, self.mobile, self.cc_start, self.cc_nbr, self.cg_start, self.cg_nbr,
+            np.asarray(which, dtype=np.int64), before.pos, before.ori, before.length, after.pos,
+            after.ori, after.length, self.ref_pos, self.ref_ori, self.ref_len, self.slack)
+        return NeighbourList(arrays, r_pos, r_ori, r_len, self.ref_gel, self.mobile, r_slack,
+                             self.skin)

@@ -33,7 +33,7 @@ def main(argv=None):
     dyn = sim.dynamics
     work = gpos.copy()
     dyn.packed_rate(y, cells.length, work, mobile, bonded)  # compile and build the lists
-    lists = dyn._lists
+    lists = dyn.lists
     t = time.process_time()
     for _ in range(args.repeats):
         dyn.packed_rate(y, cells.length, work, mobile, bonded)
@@ -45,7 +45,7 @@ def main(argv=None):
                     True)
     build = (time.process_time() - t) / builds
     row = {"cells": cells.n, "gel_particles": int(gpos.shape[0]), "gel_mobile": int(len(mobile)),
-           "cell_pairs": int(lists[1].shape[0] // 2), "cell_gel_pairs": int(lists[4].shape[0]),
+           "cell_pairs": int(lists.cc_nbr.shape[0] // 2), "cell_gel_pairs": int(lists.cg_nbr.shape[0]),
            "rate_ms_cpu": 1e3 * rate, "list_build_ms_cpu": 1e3 * build,
            "load_average": os.getloadavg()}
     print(json.dumps(row))

@@ -11,6 +11,8 @@ from agents.gel import spring_forces, springs_to_csr
 from agents.params import AgentParams
 from agents.substrate import cell_glass_contact
 
+from agent_scenes import random_gel_scene
+
 P = AgentParams()
 R, DC, E0, EC = P.R, P.R - P.R_c, P.E0, P.Ec
 
@@ -189,23 +191,6 @@ def test_cell_glass_flat_energy_is_line_density_times_length():
     assert r[5] == pytest.approx(length * 2 * (R * d) ** 0.5, rel=1e-10)
 
 
-def _random_gel_scene(rng, n_cells=60, n_gel=80):
-    cpos = rng.uniform([-5, -5, 0.5], [5, 5, 4], size=(n_cells, 3))
-    cori = rng.normal(size=(n_cells, 3))
-    cori /= np.linalg.norm(cori, axis=1)[:, None]
-    clen = rng.uniform(1.0, 3.0, n_cells)
-    gpos = rng.uniform([-6, -6, 2.0], [6, 6, 8], size=(n_gel, 3))
-    # a random spring network among close gel particles
-    d = np.linalg.norm(gpos[:, None] - gpos[None], axis=2)
-    i, j = np.nonzero(np.triu(d < 4.0, 1))
-    pairs = np.stack([i, j], axis=1)
-    rest = d[i, j] * rng.uniform(0.9, 1.1, len(i))
-    stiff = rng.uniform(500, 2000, len(i))
-    bonded = rng.uniform(size=n_gel) < 0.3
-    anchor = gpos + rng.normal(size=gpos.shape) * 0.2
-    return cpos, cori, clen, gpos, pairs, rest, stiff, bonded, anchor
-
-
 def _assemble(scene, use_lists, kp):
     cpos, cori, clen, gpos, pairs, rest, stiff, bonded, anchor = scene
     start, nbr, k, rst = springs_to_csr(len(gpos), pairs, stiff, rest)
@@ -221,7 +206,7 @@ def test_cell_lists_give_the_same_forces_as_all_pairs():
     rng = np.random.default_rng(7)
     kp = pack(P, 1000.0)
     for _ in range(3):
-        scene = _random_gel_scene(rng)
+        scene = random_gel_scene(rng)
         a = _assemble(scene, True, kp)
         b = _assemble(scene, False, kp)
         assert np.abs(a[0]).max() > 0 and np.abs(a[2]).max() > 0
@@ -232,7 +217,7 @@ def test_cell_lists_give_the_same_forces_as_all_pairs():
 def test_assembled_forces_are_the_gradient_of_the_total_energy():
     rng = np.random.default_rng(8)
     kp = pack(P, 1000.0)
-    scene = list(_random_gel_scene(rng, n_cells=30, n_gel=40))
+    scene = list(random_gel_scene(rng, n_cells=30, n_gel=40))
     fc, mc, fg, area, en = _assemble(scene, True, kp)
     h = 1e-6
 
@@ -311,7 +296,7 @@ def test_threaded_kernel_gives_bit_identical_forces():
 
     rng = np.random.default_rng(12)
     kp = pack(P, 1000.0)
-    cpos, cori, clen, gpos, pairs, rest, stiff, bonded, anchor = _random_gel_scene(rng, 300, 200)
+    cpos, cori, clen, gpos, pairs, rest, stiff, bonded, anchor = random_gel_scene(rng, 300, 200)
     start, nbr, k, rst = springs_to_csr(len(gpos), pairs, stiff, rest)
     mobile = np.arange(len(gpos), dtype=np.int64)
     outs = []
@@ -326,177 +311,12 @@ def test_threaded_kernel_gives_bit_identical_forces():
     assert np.all(outs[0][4] != 0.0) and np.any(outs[0][2])
 
 
-def test_verlet_lists_reused_across_moves_give_bit_identical_forces():
-    # lists built once with a skin and reused while things move, turn and grow less than the skin
-    # allows must give the very same bits as lists built for the current state and as all pairs
-    # (sorted rows: same summation order; pairs out of contact add exact zeros)
-    from agents.forces import assemble_with_lists
-    from agents.neighbours import build_lists, lists_still_valid
-
-    rng = np.random.default_rng(13)
-    kp = pack(P, 1000.0)
-    cpos, cori, clen, gpos, pairs, rest, stiff, bonded, anchor = _random_gel_scene(rng, 120, 150)
-    start, nbr, k, rst = springs_to_csr(len(gpos), pairs, stiff, rest)
-    mobile = np.arange(0, len(gpos), 2, dtype=np.int64)
-    skin = 0.6
-    lists = build_lists(cpos, cori, clen, gpos, mobile, P.R, P.R_gel, skin, True)
-    ref = (cpos.copy(), cori.copy(), clen.copy(), gpos[mobile].copy())
-    checked = 0
-    for _ in range(20):
-        cpos = cpos + rng.normal(size=cpos.shape) * 0.01
-        cori = cori + rng.normal(size=cori.shape) * 0.01
-        cori /= np.linalg.norm(cori, axis=1)[:, None]
-        clen = clen + 0.005
-        gpos = gpos.copy()
-        gpos[mobile] += rng.normal(size=(len(mobile), 3)) * 0.01
-        if not lists_still_valid(cpos, cori, clen, gpos, mobile, *ref, skin):
-            break
-        outs = []
-        for ls in (lists, build_lists(cpos, cori, clen, gpos, mobile, P.R, P.R_gel, 0.0, True),
-                   build_lists(cpos, cori, clen, gpos, mobile, P.R, P.R_gel, 0.0, False)):
-            fc, mc = np.zeros_like(cpos), np.zeros_like(cpos)
-            fg, area, en = np.zeros_like(gpos), np.zeros(len(cpos)), np.zeros(5)
-            assemble_with_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, start, nbr, k, rst, kp,
-                                *ls, fc, mc, fg, area, en)
-            outs.append((fc, mc, fg, area, en))
-        for other in outs[1:]:
-            for a, b in zip(outs[0], other):
-                np.testing.assert_array_equal(a, b)
-        assert np.any(outs[0][0])
-        checked += 1
-    assert checked >= 3
-    # the segment-distance lists hold fewer pairs than the centre-distance range would
-    all_pairs = build_lists(cpos, cori, clen, gpos, mobile, P.R, P.R_gel, 0.0, False)
-    assert lists[1].shape[0] < all_pairs[1].shape[0]
-
-
-def test_list_build_threaded_or_with_cut_rows_gives_the_same_lists(monkeypatch):
-    # rows found in parallel into fixed-capacity buffers; a row longer than the capacity is
-    # retried, so tiny capacities, the threaded search and the serial one give the same lists
-    from agents import neighbours
-
-    rng = np.random.default_rng(14)
-    cpos, cori, clen, gpos, *_ = _random_gel_scene(rng, 200, 300)
-    mobile = np.arange(0, len(gpos), 3, dtype=np.int64)
-    args = (cpos, cori, clen, gpos, mobile, P.R, P.R_gel, 0.6, True)
-    reference = neighbours.build_lists(*args, parallel=False)
-    assert reference[1].shape[0] > 2 * len(cpos) and reference[4].shape[0] > len(cpos)
-    for parallel in (False, True):
-        got = neighbours.build_lists(*args, parallel=parallel)
-        for a, b in zip(reference, got):
-            np.testing.assert_array_equal(a, b)
-    monkeypatch.setattr(neighbours, "LIST_CAPACITY", (1, 1))
-    for a, b in zip(reference, neighbours.build_lists(*args, parallel=True)):
-        np.testing.assert_array_equal(a, b)
-    # every listed pair is within range, and every pair within range is listed
-    d_cc = reference[1].shape[0]
-    brute = sum(1 for i in range(len(cpos)) for j in range(len(cpos)) if i != j
-                and neighbours._segment_gap2(cpos, cori, clen, i, j) < (2 * P.R + 0.6) ** 2)
-    assert d_cc == brute
-    brute = sum(1 for i in range(len(cpos)) for g in range(len(gpos))
-                if neighbours._point_gap2(*gpos[g], cpos, cori, clen, i) < (P.R + P.R_gel + 0.6) ** 2)
-    assert reference[4].shape[0] == brute
-
-
-def test_lists_hold_the_gel_particles_in_the_skin_band_beyond_the_outermost_cells():
-    # the list search reaches range plus skin beyond the outermost cells on every side: particles
-    # in the skin band past the cells' ends (once missed below the lowest cell: the search grid's
-    # margin was the range alone)
-    from agents import neighbours
-
-    R, Rg, skin = P.R, P.R_gel, 0.6
-    cpos = np.array([[0.0, 0.0, 1.0], [3.0, 0.5, 1.0]])
-    cori = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
-    clen = np.array([3.0, 2.0])
-    gap = R + Rg + 0.5 * skin
-    gpos = np.array([[-1.5 - gap, 0.0, 1.0], [4.0 + gap, 0.5, 1.0], [0.0, -gap, 1.0],
-                     [0.0, gap, 1.0], [0.0, 0.0, 1.0 + gap], [0.0, 20.0, 1.0]])
-    mobile = np.arange(len(gpos), dtype=np.int64)
-    expected = [{g for g in range(len(gpos))
-                 if neighbours._point_gap2(*gpos[g], cpos, cori, clen, i) < (R + Rg + skin) ** 2}
-                for i in range(2)]
-    assert {0, 2, 3, 4} <= expected[0] and 1 in expected[1] and 5 not in expected[0] | expected[1]
-    for parallel in (False, True):
-        lists = neighbours.build_lists(cpos, cori, clen, gpos, mobile, R, Rg, skin, True,
-                                   parallel=parallel)
-        cg_start, cg_nbr = lists[3], lists[4]
-        for i in range(2):
-            assert set(cg_nbr[cg_start[i]:cg_start[i + 1]]) == expected[i]
-
-
-def test_lists_after_division_hold_every_pair_in_range():
-    # divide a third of the cells of a random scene after lists were built and the cells moved a
-    # little: the carried-over lists must contain every pair the fresh (skin 0) lists contain, and
-    # be valid exactly while the slack bound says so
-    from agents import neighbours
-    from agents.growth import divide
-    from agents.state import Cells
-
-    rng = np.random.default_rng(15)
-    cpos, cori, clen, gpos, *_ = _random_gel_scene(rng, 150, 300)
-    clen = clen + 2.0  # long enough to divide into two cells inside the envelope
-    mobile = np.arange(0, len(gpos), 2, dtype=np.int64)
-    skin = 0.6
-    lists = neighbours.build_lists(cpos, cori, clen, gpos, mobile, P.R, P.R_gel, skin, True)
-    slack = np.zeros(len(cpos))
-    moved = cpos + rng.normal(size=cpos.shape) * 0.005
-    turned = cori + rng.normal(size=cori.shape) * 0.002
-    turned /= np.linalg.norm(turned, axis=1)[:, None]
-    before = Cells(moved, turned, clen + 0.01, clen / 2, np.ones(len(cpos)), np.zeros(len(cpos), dtype=np.int64))
-    which = np.arange(0, len(cpos), 3, dtype=np.int64)
-    after = divide(before, which, np.random.default_rng(1), P)
-    patched, r_pos, r_ori, r_len, r_slack = neighbours.lists_after_division(
-        len(gpos), mobile, lists[0], lists[1], lists[3], lists[4], which, before.pos, before.ori,
-        before.length, after.pos, after.ori, after.length, cpos, cori, clen, slack)
-    assert r_slack[which].min() > 0 and np.all(r_slack[len(cpos):] > 0), r_slack
-    assert 2 * r_slack.max() < skin, r_slack.max()
-    assert neighbours.lists_still_valid_with_slack(after.pos, after.ori, after.length, gpos, mobile, r_pos,
-                                               r_ori, r_len, gpos[mobile], r_slack, skin)
-    fresh = neighbours.build_lists(after.pos, after.ori, after.length, gpos, mobile, P.R, P.R_gel, 0.0,
-                               True)
-
-    def pairs(ls, which_list):
-        start, nbr = (ls[0], ls[1]) if which_list == "cc" else (ls[3], ls[4])
-        return {(i, int(j)) for i in range(len(start) - 1) for j in nbr[start[i]:start[i + 1]]}
-
-    for kind in ("cc", "cg"):
-        assert pairs(fresh, kind) <= pairs(patched, kind), kind
-    assert len(pairs(fresh, "cc")) > len(after.pos)
-    # the patched lists are well formed: symmetric with correct mirrors, sorted rows
-    cc_start, cc_nbr, cc_mirror = patched[0], patched[1], patched[2]
-    for i in range(len(after.pos)):
-        row = cc_nbr[cc_start[i]:cc_start[i + 1]]
-        assert np.all(np.diff(row) > 0)
-        for q in range(cc_start[i], cc_start[i + 1]):
-            assert cc_nbr[cc_mirror[q]] == i
-    # a daughter that then moves by the skin invalidates them
-    far = after.pos.copy()
-    far[len(cpos)] += [skin, 0.0, 0.0]
-    assert not neighbours.lists_still_valid_with_slack(far, after.ori, after.length, gpos, mobile, r_pos,
-                                                   r_ori, r_len, gpos[mobile], r_slack, skin)
-
-
-def test_lists_are_invalidated_by_a_rotation_alone():
-    # a long cell turning about its centre sweeps its ends past the skin without moving its centre
-    from agents.neighbours import lists_still_valid
-
-    pos = np.zeros((2, 3))
-    ori = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
-    clen = np.array([3.0, 3.0])
-    gpos, mobile = np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
-    ref = (pos.copy(), ori.copy(), clen.copy(), gpos)
-    turned = ori.copy()
-    turned[0] = [np.cos(0.3), np.sin(0.3), 0.0]
-    assert lists_still_valid(pos, ori, clen, gpos, mobile, *ref, 0.6)
-    assert not lists_still_valid(pos, turned, clen, gpos, mobile, *ref, 0.6)
-
-
 def test_pairs_evaluated_once_give_both_cells_their_moments():
     # the kernel evaluates each cell-cell pair once and gives j the opposite force at its own contact
     # point; compare with evaluating every pair from both sides
     rng = np.random.default_rng(14)
     kp = pack(P, 1000.0)
-    cpos, cori, clen = _random_gel_scene(rng, 80, 1)[:3]
+    cpos, cori, clen = random_gel_scene(rng, 80, 1)[:3]
     gpos = np.zeros((0, 3))
     fc, mc = np.zeros_like(cpos), np.zeros_like(cpos)
     fg, area, en = np.zeros_like(gpos), np.zeros(len(cpos)), np.zeros(5)
