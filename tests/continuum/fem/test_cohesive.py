@@ -25,8 +25,10 @@ def test_fracture_energy_is_the_definition_of_M():
 def test_energy_balance_along_the_path(stiff_path):
     result, _ = stiff_path
     assert result.samples[-1].r_b > 1.2  # the front has moved: the balance includes dissipation
+    # Measured on this path (level 0, grading 0.5): 8.9e-4 at most, just after the onset and at the
+    # first step; the Hermite quadrature of W leaves O(dV^5) per step.
     for sample in result.samples:
-        assert sample.energy_balance_error < 0.01, sample
+        assert sample.energy_balance_error < 2e-3, sample
 
 
 def test_dissipation_is_gamma_times_the_delaminated_area(stiff_path):
@@ -75,9 +77,10 @@ def test_interface_does_not_heal_on_unloading(stiff_path):
     r_b, _ = problem.front()
     U_e, interface, dissipated = problem.energies()
     assert r_b == pytest.approx(last.r_b, abs=1e-12)
-    assert dissipated == pytest.approx(last.dissipated, rel=1e-3)  # nothing dissipated or restored
+    # nothing dissipated or restored (measured: 1.4e-5, the history's nodal interpolation)
+    assert dissipated == pytest.approx(last.dissipated, rel=5e-5)
     assert problem.work < work_before  # the gel pushed the biofilm back: negative work
-    assert abs(problem.work - U_e - interface) < 0.01 * problem.work
+    assert abs(problem.work - U_e - interface) < 2.5e-3 * problem.work  # measured 1.14e-3
 
 
 def test_relax_to_reaches_the_newton_equilibrium_on_a_stable_path():
@@ -162,7 +165,7 @@ def test_comparison_study_quick_mode_trend(tmp_path):
     # The cohesive r_b(V) must approach the energy model's as sigma_max grows at fixed Gamma.
     from studies import cohesive_vs_energy_model as study
 
-    summary = study.main(["--quick", "--out", str(tmp_path)])
+    summary = study.main(["--quick", "--out-dir", str(tmp_path)])
     low, high = summary["cases"]["M10_s0.7_l0"], summary["cases"]["M10_s1.4_l0"]
     assert high["r_b"] > low["r_b"]  # a weaker interface lags: the process zone carries load
     gap_low = abs(low["r_b"] / low["r_b_energy_model"] - 1.0)
@@ -173,18 +176,30 @@ def test_comparison_study_quick_mode_trend(tmp_path):
 
 
 def test_unstable_jump_is_detected_and_its_energy_released():
-    # Random toughness (seed 0 of the bifurcation study, M = 1): between V = 5.4 and 9.6 the front
-    # jumps and Newton converges past it; the work the gel and interface do not hold (~3 % of W)
-    # must be recorded as a jump, after which the balance closes again. The uniform path has none.
+    # Random toughness (seed 0 of the bifurcation study, M = 1): near V = 5.8 the front jumps and
+    # Newton converges past it. The gap the gel and the interface leave, W - U_e - interface (computed
+    # from the assembled energies and the pressure's work, not from the released-energy accumulator),
+    # must open at the recorded jump by the recorded energy (measured 2.4 % of W) and stay closed
+    # elsewhere. The uniform path has no jump (test_stable_path_has_no_jumps).
     from studies.delamination_bifurcation import random_toughness
 
     result = delaminate(1.0, 10.0, sigma_max=1.0, level=0, r_fine=8.420330154069285,
                         toughness=random_toughness(0, 0.5, 0.3))
     assert result.jumps, "no jump detected"
+    for jump in result.jumps:
+        assert jump["energy_released"] > 0.0
+    first = min(j["V"] for j in result.jumps)
+    assert any(s.V < first for s in result.samples) and result.samples[-1].V > first
+    for s in result.samples:
+        gap = s.work - s.U_e - s.interface_energy
+        recorded = sum(j["energy_released"] for j in result.jumps if j["V"] <= s.V)
+        # Measured: |gap - recorded| <= 6.7e-4 W (at V = 0.01, where W is tiny), <= 8.2e-5 W from
+        # V = 1 on, 4.2e-6 W in the sample just before the jump.
+        assert abs(gap - recorded) < 1.5e-3 * s.work, s
+        if s.V >= 1.0:
+            assert abs(gap - recorded) < 2e-4 * s.work, s
     last = result.samples[-1]
-    assert last.released > 0.01 * last.work
-    assert sum(j["energy_released"] for j in result.jumps) == pytest.approx(last.released, rel=1e-12)
-    assert all(s.energy_balance_error < 2e-3 for s in result.samples)
+    assert last.work - last.U_e - last.interface_energy > 0.01 * last.work  # a real jump, not noise
 
 
 def test_stable_path_has_no_jumps(stiff_path):
