@@ -7,7 +7,7 @@ import pytest
 from scipy.optimize import brentq
 
 from continuum.model import growth, regimes
-from continuum.model.energy_function import DEFAULT_TABLE, load_default
+from continuum.model.energy_function import DEFAULT_TABLE, EnergyFunction, load_default
 
 
 @pytest.fixture(scope="module")
@@ -32,16 +32,48 @@ def test_toughness_exponent_two_fifths(ef):
     slope, x, regime = fitted_slope(traj, 1e2, 1e3)
     assert x.max() < 0.02
     assert set(regime) == {regimes.DELAMINATION}
-    assert slope == pytest.approx(0.4, abs=0.02)
+    # measured 0.4 + 3.1e-5 (x <= 0.0075: F = 3/4 x^2 (1 + O(x)) gives corrections ~ x / 10)
+    assert slope == pytest.approx(0.4, abs=3e-4)
+
+
+def power_law_energy(b):
+    """A table of the exact F = x^b over 1e-4..1e3 (tail: the same power law beyond)."""
+    x = np.logspace(-4, 3, 60)
+    f = x**b / (b - 1.0) + 1000.0 * x  # x f' - f = x^b; the c x term keeps f, p > 0
+    p = b * x ** (b - 1.0) / (b - 1.0) + 1000.0
+    return EnergyFunction.from_arrays(x, f, p, x)
+
+
+@pytest.mark.parametrize("b", [0.4, 0.5])
+def test_friction_limited_exponent_is_b_over_3b_plus_1(b):
+    """(16) with F = x^b: r^(3b+1) ~ V^b, so r_b ~ V^(b/(3b+1)) (1/5 for b = 1/2, 2/11 for 0.4).
+
+    Measured over the last decade to V = 1e10: 2/11 - 4.9e-5 and 1/5 - 6.2e-6 (the approach to the
+    power law is algebraic in V); the two exponents differ by 0.018.
+    """
+    traj = growth.integrate(1e3, 1e2, 1e10, ef=power_law_energy(b))
+    slope, x, regime = fitted_slope(traj, 1e9, 1e10)
+    assert x.min() > 1e3 and set(regime) == {regimes.FRICTION_LIMITED}
+    assert slope == pytest.approx(b / (3 * b + 1), abs=5e-4)
 
 
 def test_friction_limited_exponent_one_fifth(ef):
-    """H/M = 10, x >> 1: friction-elastic balance (16) with F ~ x^(1/2) gives r_b ~ V^(1/5)."""
-    traj = growth.integrate(1e3, 1e2, 1e6, ef=ef)
-    slope, x, regime = fitted_slope(traj, 1e5, 1e6)
-    assert x.min() > 50 and x.max() < ef.x_max  # x >> 1, inside the FEM table
+    """H/M = 10, x >> 1 on the FEM table: r_b ~ V^(b/(3b+1)) with b = d ln F / d ln x -> 1/2.
+
+    The slope is compared with b/(3b+1) for the table's own local exponent b along the path, so a
+    table with F ~ x^0.4 (slope 0.182) fails as surely as a wrong integrator. Measured over
+    V = 1e11..1e12 (x = 2e4..5e4, b = 0.5016..0.5025): slope 0.20052, b/(3b+1) 0.20032. The table's
+    rows above x = 1e3 are its asymptote f = p_inf x - 2 c x^(1/2) + d fitted to the FEM over
+    x = 10..1e3, so b -> 1/2 here is the FEM's large-x behaviour carried by that fit.
+    """
+    traj = growth.integrate(1e3, 1e2, 1e12, ef=ef)
+    slope, x, regime = fitted_slope(traj, 1e11, 1e12)
+    assert x.min() > 1e4 and x.max() < ef.x_max
     assert set(regime) == {regimes.FRICTION_LIMITED}
-    assert slope == pytest.approx(0.2, abs=0.02)
+    b = x * ef.dF(x) / ef.F(x)
+    assert np.all(np.abs(b - 0.5) < 3e-3)
+    assert slope == pytest.approx(np.mean(b / (3 * b + 1)), abs=1e-3)
+    assert slope == pytest.approx(0.2, abs=2e-3)
 
 
 def test_friction_small_x_exponent_two_sevenths(ef):
@@ -50,7 +82,8 @@ def test_friction_small_x_exponent_two_sevenths(ef):
     slope, x, regime = fitted_slope(traj, 1e2, 1e3)
     assert x.max() < 0.01 and x.min() >= ef.x_min  # inside the FEM table
     assert set(regime) == {regimes.FRICTION_LIMITED}
-    assert slope == pytest.approx(2.0 / 7.0, abs=0.02)
+    # measured 2/7 - 7.7e-6
+    assert slope == pytest.approx(2.0 / 7.0, abs=1e-4)
 
 
 @pytest.mark.parametrize("method", growth.METHODS)
@@ -166,3 +199,10 @@ def test_bad_input_raises_one_line_value_error(H, M, V):
     with pytest.raises(ValueError) as err:
         growth.check_inputs(H, M, V)
     assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("V, M, r_min", [(0.0, 1.0, 1.0), (10.0, -1.0, 1.0), (10.0, 1.0, 0.0),
+                                         (math.nan, 1.0, 1.0), (10.0, math.inf, 1.0)])
+def test_quasi_static_radius_rejects_bad_input(ef, V, M, r_min):
+    with pytest.raises(ValueError):
+        growth.quasi_static_radius(V, M, ef, r_min=r_min)
