@@ -138,28 +138,50 @@ def test_fem_table_F_is_increasing_and_faster_than_cube_root(fem):
 
 
 def test_fem_table_large_x_exponent(fem):
-    """The seed: F ~ x^(1/2) for x >> 1 (dome regime). Checked on the last decade of the table."""
-    assert 0.35 < fem.b_tail < 0.65
+    """The seed: F ~ x^(1/2) for x >> 1 (dome regime): the local exponent of F on the last decade
+    of the table (measured 0.5011 at x_max, 0.5035 a decade below)."""
+    xs = np.geomspace(fem.x_max / 10, fem.x_max, 20)
+    b = xs * fem.dF(xs) / fem.F(xs)
+    assert np.all(np.abs(b - 0.5) < 5e-3)
+    # the asymptote beyond x_max continues the interpolant's slope (measured 1.2e-5 apart)
+    assert fem.b_tail == pytest.approx(b[-1], rel=1e-4)
 
 
-def test_fem_table_F_is_x_p_minus_f(fem):
-    """F = x f' - f (eq. (12)) row by row, to the table's own error bar."""
-    x, t = fem.x_table, fem.table
-    tol = 3.0 * fem.err_table + 1e-6 * (x * t["p"] + t["f"])
-    assert np.all(np.abs(x * t["p"] - t["f"] - t["F"]) <= tol)
+def _column(ef, name):
+    """A column of the table's CSV that the interpolant does not read (e.g. dp, source)."""
+    import csv
+
+    with open(ef.source) as fh:
+        rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+    return np.array([r[name] for r in rows])
+
+
+def test_fem_table_dF_is_x_times_the_dp_column(fem):
+    """F' = x f'' (differentiate F = x f' - f): the interpolant's F' (from the F column) against the
+    table's independent dp = f'' column. Measured: median 1.4e-4, worst 5.5e-3 (at x = 1e3, where
+    the FEM rows meet the asymptote rows), 4.7e-3 over the asymptote rows."""
+    x = fem.x_table
+    dp = _column(fem, "dp").astype(float)
+    rel = np.abs(fem.dF(x) / (x * dp) - 1.0)
+    assert np.median(rel) < 1e-3
+    assert np.max(rel) < 1e-2
 
 
 def test_fem_table_energy_is_work_of_pressure(fem):
-    """U_e = integral of p dV along the loading path: f(x2) - f(x1) = integral of p dx."""
+    """U_e = integral of p dV along the loading path: f(x2) - f(x1) = integral of p dx.
+
+    f and p are separate FEM outputs (energy and pressure multiplier), interpolated separately.
+    Measured: worst relative mismatch 1.1e-5 (x = 1..2.5) over 23 consecutive intervals.
+    """
     x = fem.x_table
-    i = np.arange(0, x.size - 1, max(1, x.size // 20))
-    for a, b in zip(x[i], x[np.minimum(i + max(1, x.size // 20), x.size - 1)]):
+    step = max(1, x.size // 20)
+    i = np.arange(0, x.size - 1, step)
+    for a, b in zip(x[i], x[np.minimum(i + step, x.size - 1)]):
         xs = np.geomspace(a, b, 2001)
         ps = fem.p(xs)
         work = float(np.sum(0.5 * (ps[1:] + ps[:-1]) * np.diff(xs)))
         df = fem.f(b) - fem.f(a)
-        tol = 3.0 * (fem.err_f(a) + fem.err_f(b)) + 2e-3 * abs(df)
-        assert work == pytest.approx(df, abs=tol), (a, b)
+        assert work == pytest.approx(df, rel=1e-4), (a, b)
 
 
 # ----------------------------------------------------------------------------- large-x asymptote
