@@ -1,6 +1,6 @@
 """Agent-based colonies against the continuum energy model, for a soft and a stiff gel.
 
-    python -m studies.agents_vs_continuum --out DIR [--generations G] [--seed S] [--quick]
+    python -m studies.agents_vs_continuum [--out-dir DIR] [--quick] [--generations G] [--seed S]
 
 For each gel the agent model (:mod:`agents`) grows a colony from one cell to ``2**G`` cells under the
 particle gel; its time series gives the basal radius r_b, the contact angle theta and the biofilm
@@ -18,13 +18,13 @@ Hence ``H = eta g r_i^2 / (4 Gamma)`` and ``M = 3 mu r_i / (2 pi Gamma)``, and t
 integrated to the agents' final volume (in units of r_i^3) with the shipped energy-function table.
 The soft gel is 0.5 % agarose and the stiff one 2 % (mu from the agarose law), with E = 2.5 mu.
 
-Outputs in ``--out``: ``agents_vs_continuum.png`` (r_b(V) and theta(V), both gels, both models),
+Outputs in ``--out-dir`` (default ``out/studies/agents_vs_continuum``): ``agents_vs_continuum.png`` (r_b(V) and theta(V), both gels, both models),
 ``agents_vs_continuum.csv`` (every compared point) and ``agents_vs_continuum.json`` (mapping,
 final values, the differences and whether the stiff gel is flatter in each model). ``--quick``
-grows only 3 generations (seconds; used by the tests). Only public APIs are used.
+grows only 3 generations (seconds; used by the tests). ``main`` returns the JSON's dict. Only
+public APIs are used.
 """
 
-import argparse
 import csv
 import json
 import math
@@ -39,6 +39,7 @@ from agents.simulation import Simulation
 from continuum.model import growth
 from continuum.model.energy_function import load_default
 from continuum.model.parameters import agarose_modulus, friction_number, modulus_number
+from studies import option_parser
 
 HOUR = 3600.0
 UM = 1.0e-6
@@ -233,15 +234,13 @@ def _figure(path, series, result):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=os.path.join("out", "agents_vs_continuum"))
+    ap = option_parser(__doc__, "agents_vs_continuum",
+                       quick_help=f"{QUICK_GENERATIONS} generations only (for tests)")
     ap.add_argument("--generations", type=int, default=9)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--quick", action="store_true",
-                    help=f"{QUICK_GENERATIONS} generations only (for tests)")
     args = ap.parse_args(argv)
     generations = QUICK_GENERATIONS if args.quick else args.generations
-    result = compare(generations, args.seed, args.out)
+    result = compare(generations, args.seed, args.out_dir)
     for model, f in result["stiff_flatter_than_soft"].items():
         print(f"{model}: theta soft {f['theta_soft_deg']:.1f} deg, stiff {f['theta_stiff_deg']:.1f} deg "
               f"at V = {f['V_over_ri3']:.3g} r_i^3: stiff flatter = {f['stiff_flatter']}")

@@ -1,21 +1,47 @@
 """Cohesive-zone trajectories against the energy model (``python -m studies.cohesive_vs_energy_model``).
 
-For H = 0 the energy model grows the biofilm quasi-statically along the Griffith balance eq. (15)
-with the shipped f table. The cohesive-zone model (continuum.fem.cohesive) has no such balance: r_b is
+    python -m studies.cohesive_vs_energy_model [--out-dir DIR] [--quick] [--sigmas S ...]
+                                               [--V-max V] [--per-decade N] [--regimes]
+    mpirun -n 2 python -m studies.cohesive_vs_energy_model ...   (paths spread over the ranks)
+
+For H = 0 the energy model grows the biofilm quasi-statically along the Griffith balance eq. (15),
+M F(V / r_b^3) r_b = 1 with the shipped f table. The cohesive-zone model has no such balance: r_b is
 wherever the interface broke. As sigma_max grows at fixed Gamma (fixed M) the cohesive length
 l_c = 4 Gamma / sigma_max^2 shrinks and the cohesive r_b(V) must approach the energy model's.
 
-Cases (distributed over MPI ranks, one trajectory per rank at a time):
+Strong form. Units r_i, mu. An axisymmetric incompressible neo-Hookean gel fills z > 0 (truncated
+at R_out = 50 r_fine, traction-free there): Div P(u, q) = 0 with J = det F = 1 and q the pressure.
+On the glass z = 0: inside the defect r < r_i the biofilm pushes on the deformed face with a
+follower pressure P; outside it the face carries the traction of a cubic, irreversible
+traction-separation law of the opening (lift-off u_z, slip u_r), t = (27/4) sigma_max s (1 - s)^2
+with s = kappa / delta_c and kappa the largest opening reached (contact in compression), plus the
+pressure wherever the interface has opened. The axis has u_r = 0. The biofilm volume V(u) between
+face and glass equals the prescribed V; P is the unknown that enforces it.
+
+Weak form. Stationarity of the Lagrangian L(u, q, P) = int_gel psi(F, q) 2 pi R dA
++ int_interface psi_c(lambda(u); kappa) 2 pi R dR - P (V(u) - V), V(u) = int 2 pi (R + u_r) u_z
+(1 + du_r/dR) dR over the defect plus the opened interface (weighted by a continuous opened
+indicator chi(kappa)); psi_c is phi(kappa) on loading and a secant spring below it, so damage never
+heals. Its first variation is the residual, its second the exact tangent.
+
+Code. :func:`continuum.fem.cohesive.delaminate` builds that Lagrangian in UFL on a base-refined
+mesh (P2 displacement and a P1 or P0 pressure), solves each volume step with the bordered Newton
+method of :class:`continuum.fem.blister.Blister` (one MUMPS factorisation, two solves) and updates
+kappa after every converged step; :func:`continuum.model.growth.quasi_static_radius` gives the
+energy model's r_b at the same V. Cases (one trajectory per MPI rank at a time, all in-process when
+run serially):
 
 * M = 10 (delamination) for several sigma_max / mu up to V = V_max, level 0, plus the middle
   sigma_max at level 1 (mesh convergence);
 * optionally (``--regimes``) M = 10 to V = 1e3 (exponent of r_b ~ V^a at large V, expected 2/5) and
   M = 0.01, sigma_max = 300 mu to V = 1e3 (cavitation: r_b stays r_i).
 
-Writes ``summary.json``, ``trajectories.csv`` and ``cohesive_vs_energy_model.png`` under ``--out``.
+``--quick``: sigma_max = 0.7 and 1.4 mu to V = 1.5, 4 volumes a decade, no mesh check (about 10 s).
+Writes ``summary.json``, ``trajectories.csv`` and ``cohesive_vs_energy_model.png`` under
+``--out-dir``; ``main`` returns the summary (per case r_b, the energy model's r_b, the largest
+relative difference once r_b >= 2, V* / V*(model), the largest energy-balance error) on rank 0.
 """
 
-import argparse
 import json
 import os
 import time
@@ -26,6 +52,7 @@ from mpi4py import MPI
 from continuum.fem.cohesive import delaminate
 from biofilm.files import save_figure, write_csv_atomic
 from continuum.model.growth import quasi_static_radius
+from studies import option_parser
 
 SIGMAS = (0.5, 1.0, 2.0)
 M_DELAMINATION = 10.0
@@ -113,15 +140,13 @@ def figure(records, path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", default="out/cohesive_vs_energy_model")
+    parser = option_parser(__doc__, "cohesive_vs_energy_model",
+                           quick_help="two sigmas to V = 1.5, no mesh check (for tests)")
     parser.add_argument("--sigmas", type=float, nargs="+", default=list(SIGMAS))
     parser.add_argument("--V-max", type=float, default=30.0)
     parser.add_argument("--per-decade", type=int, default=8)
     parser.add_argument("--regimes", action="store_true",
                         help="also M = 10 and M = 0.01 to V = 1e3 (slow)")
-    parser.add_argument("--quick", action="store_true",
-                        help="two sigmas to V = 1.5, no mesh check (for tests)")
     args = parser.parse_args(argv)
     if args.quick:
         args.sigmas, args.V_max, args.per_decade = [0.7, 1.4], 1.5, 4
@@ -139,17 +164,17 @@ def main(argv=None):
         if rec["summary"]["V"] >= 1e3:
             entry["exponent_V_ge_100"] = exponent(rec)
         summary["cases"][rec["name"]] = entry
-    os.makedirs(args.out, exist_ok=True)
+    os.makedirs(args.out_dir, exist_ok=True)
     names = ["case", "V", "r_b", "r_b_model", "process_zone", "p", "U_e", "dissipated", "work",
              "h", "theta_deg", "energy_balance_error"]
     rows = [[rec["name"]] + [r[k] for k in names[1:]] for rec in records for r in rec["samples"]]
-    write_csv_atomic(os.path.join(args.out, "trajectories.csv"),
+    write_csv_atomic(os.path.join(args.out_dir, "trajectories.csv"),
                      ["# python -m studies.cohesive_vs_energy_model; units r_i, mu"], names, rows)
-    figure(records, os.path.join(args.out, "cohesive_vs_energy_model.png"))
-    tmp = os.path.join(args.out, ".summary.json.tmp")
+    figure(records, os.path.join(args.out_dir, "cohesive_vs_energy_model.png"))
+    tmp = os.path.join(args.out_dir, ".summary.json.tmp")
     with open(tmp, "w") as fh:
         json.dump(summary, fh, indent=1)
-    os.replace(tmp, os.path.join(args.out, "summary.json"))
+    os.replace(tmp, os.path.join(args.out_dir, "summary.json"))
     for name, entry in summary["cases"].items():
         print(f"{name}: r_b={entry['r_b']:.4g} (model {entry['r_b_energy_model']:.4g}), "
               f"max |diff| at r_b>=2: {entry['max_rel_diff_r_b']}, V*/V*_model: "

@@ -1,5 +1,10 @@
 """Is there a dome–lens bifurcation in the cohesive-zone model? (``python -m studies.delamination_bifurcation``)
 
+    python -m studies.delamination_bifurcation [--out-dir DIR] [--quick] [--M M ...] [--A A]
+        [--ell L] [--sigma-max S] [--V-max V] [--realisations N] [--random-M M] [--spread S]
+        [--random-ell L] [--per-decade N] [--path-budget SECONDS]
+    mpirun -n 2 python -m studies.delamination_bifurcation ...   (paths spread over the ranks)
+
 The energy model predicts a smooth passage from dome (cavitation) to lens (delamination) as M or V
 grows. Its authors name two possible causes of a bifurcation that the model lacks; both are tested
 here with continuum.fem.cohesive, and reported whichever way they come out:
@@ -17,11 +22,32 @@ here with continuum.fem.cohesive, and reported whichever way they come out:
    contact angles of many realisations are tested for bimodality (Sarle's bimodality coefficient
    b = (skew^2 + 1) / (kurtosis + 3 (n-1)^2 / ((n-2)(n-3))); b > 5/9 suggests two modes).
 
-Realisations and sweep points are distributed over MPI ranks (one trajectory per rank at a time).
-Writes ``summary.json``, ``initiation.csv``, ``random.csv`` and ``delamination_bifurcation.png``.
+Strong form. Units r_i, mu. The gel is the axisymmetric incompressible neo-Hookean half-space of
+:mod:`continuum.fem.cohesive` (Div P(u, q) = 0, det F = 1; traction-free far boundary, u_r = 0 on
+the axis). On the glass the defect r < r_i carries the biofilm's follower pressure P; outside it the
+face is held by the cubic irreversible traction-separation law with a toughness that varies along
+the glass, Gamma(r) = Gamma_0 m(r) (m the tough-edge or the random multiplier above; sigma_max
+fixed, so delta_c = 16 Gamma(r) / (9 sigma_max) varies with it). The volume V(u) under the face is
+prescribed and P is its multiplier.
+
+Weak form. Stationarity of L(u, q, P) = int_gel psi(F, q) 2 pi R dA + int_interface
+psi_c(lambda(u); kappa, Gamma(R)) 2 pi R dR - P (V(u) - V), kappa = max(kappa_hist, lambda(u))
+with kappa_hist frozen at its last converged value inside a load step, so every step is a
+stationary point of one C1 energy and the tangent its exact Hessian. An unstable advance under volume control has no
+neighbouring equilibrium: Newton either fails at every step size (crossed by damped pseudo-time
+steps, a snap-through) or converges past it, leaving work that neither the gel nor the interface
+holds (a stepped-over jump, recorded with the energy it released).
+
+Code. :class:`continuum.fem.cohesive.CohesiveBlister` with ``toughness=`` builds that Lagrangian;
+:func:`continuum.fem.cohesive.trajectory` walks the volume path with snap-through crossing
+(``snaps=``), and :func:`run` here stops a path past its wall-time budget. The energy balance
+|W - released - U_e - interface| / W of every output volume is reported per path. Realisations and
+sweep points are spread over MPI ranks (one trajectory per rank at a time; serially all run
+in-process). ``--quick``: M = 10 only, two realisations, to V = 3 with 4 volumes a decade (about
+20 s serially). Writes ``summary.json``, ``initiation.csv``, ``random.csv`` and
+``delamination_bifurcation.png`` under ``--out-dir``; ``main`` returns the summary on rank 0.
 """
 
-import argparse
 import json
 import math
 import os
@@ -35,6 +61,7 @@ from biofilm.errors import ConvergenceError
 from continuum.fem.cohesive import CohesiveBlister, default_fine_radius, trajectory, volume_path
 from biofilm.files import save_figure, write_csv_atomic
 from continuum.model.growth import quasi_static_radius
+from studies import option_parser
 
 
 def tough_edge(A, ell):
@@ -152,8 +179,8 @@ def figure(initiation, random_runs, path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", default="out/delamination_bifurcation")
+    parser = option_parser(__doc__, "delamination_bifurcation",
+                           quick_help="one M, two realisations, V = 3")
     parser.add_argument("--M", type=float, nargs="+", default=[1.0, 3.0, 10.0],
                         help="moduli of the initiation sweep")
     parser.add_argument("--A", type=float, default=4.0, help="toughness factor at the edge")
@@ -167,7 +194,6 @@ def main(argv=None):
     parser.add_argument("--per-decade", type=int, default=8)
     parser.add_argument("--path-budget", type=float, default=1200.0,
                         help="wall seconds after which a path is stopped and reported (default 1200)")
-    parser.add_argument("--quick", action="store_true", help="one M, two realisations, V = 3")
     args = parser.parse_args(argv)
     if args.quick:
         args.M, args.V_max, args.realisations, args.per_decade = [10.0], 3.0, 2, 4
@@ -226,22 +252,22 @@ def main(argv=None):
                    "bimodality_coefficient": bimodality_coefficient(thetas),
                    "bimodal": (bimodality_coefficient(thetas) or 0.0) > 5.0 / 9.0},
     }
-    os.makedirs(args.out, exist_ok=True)
+    os.makedirs(args.out_dir, exist_ok=True)
     names = ["M", "A", "V", "r_b", "theta_deg", "p", "energy_balance_error"]
-    write_csv_atomic(os.path.join(args.out, "initiation.csv"),
+    write_csv_atomic(os.path.join(args.out_dir, "initiation.csv"),
                      ["# python -m studies.delamination_bifurcation; units r_i, mu"], names,
                      [[r["M"], r["A"]] + [s[k] for k in names[2:]] for r in initiation
                       for s in r["samples"]])
-    write_csv_atomic(os.path.join(args.out, "random.csv"),
+    write_csv_atomic(os.path.join(args.out_dir, "random.csv"),
                      ["# python -m studies.delamination_bifurcation; units r_i, mu"],
                      ["seed", "theta_final_deg", "r_b_final", "snaps"],
                      [[r["seed"], r["theta_final"], r["r_b_final"], len(r["snaps"])]
                       for r in random_runs])
-    figure(initiation, random_runs, os.path.join(args.out, "delamination_bifurcation.png"))
-    tmp = os.path.join(args.out, ".summary.json.tmp")
+    figure(initiation, random_runs, os.path.join(args.out_dir, "delamination_bifurcation.png"))
+    tmp = os.path.join(args.out_dir, ".summary.json.tmp")
     with open(tmp, "w") as fh:
         json.dump(summary, fh, indent=1)
-    os.replace(tmp, os.path.join(args.out, "summary.json"))
+    os.replace(tmp, os.path.join(args.out_dir, "summary.json"))
     for r in summary["initiation"]:
         print(f"M={r['M']:g} A={r['A']:g}: crossings {len(r['snaps'])}, snap-throughs "
               f"{len(r['snap_throughs'])}, jumps {len(r['jumps'])}, stepped over "

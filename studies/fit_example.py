@@ -7,9 +7,14 @@ Gamma = 0.02 N/m, 2-degree angle noise (seeded). Writes ``data.csv`` and the out
 ``biofilm fit`` (fit.json, fit.csv, fit.png) under ``--out-dir``, and prints the estimates
 against the truth and the wall time of the fit itself (the benchmark of docs/benchmarks.md,
 "Inverse problem").
+
+    python -m studies.fit_example [--out-dir DIR] [--quick] [--n N] [--sigma-deg S] [--seed K]
+                                  [--bootstrap B] [--repeat R]
+
+``--quick`` fits 20 biofilms once, without bootstrap. ``main`` returns the truth, the fit's summary
+(estimates and 95 % intervals) and the fit's wall time.
 """
 
-import argparse
 import json
 import math
 import os
@@ -19,7 +24,9 @@ import numpy as np
 
 from continuum.model import fit, parameters
 from biofilm.files import write_csv_atomic
+from studies import option_parser
 
+QUICK_N = 20
 TRUTH = {"r_i": parameters.R_I_SEED, "Gamma": parameters.GAMMA_SEED,
          "eta": {"wt": parameters.ETA_WILD_TYPE, "mutant": 0.0}}
 
@@ -46,14 +53,16 @@ def write_data_csv(data, path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out-dir", default=os.path.join("out", "studies", "fit_example"))
+    parser = option_parser(__doc__, "fit_example",
+                           quick_help=f"{QUICK_N} biofilms, one fit, no bootstrap")
     parser.add_argument("--n", type=int, default=50, help="number of biofilms")
     parser.add_argument("--sigma-deg", type=float, default=2.0, help="angle noise (degrees)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--bootstrap", type=int, default=0)
     parser.add_argument("--repeat", type=int, default=1, help="time the fit this many times")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.n, args.bootstrap, args.repeat = QUICK_N, 0, 1
     from continuum.model.energy_function import load_default
 
     ef = load_default()
@@ -82,6 +91,7 @@ def main(argv=None):
     print(f"  residual {s['residual_deg']:.3f} deg; regimes {s['regimes']}; "
           f"identifiable {json.dumps({k: v for k, v in s['identifiable'].items() if k != 'notes'})}")
     print(f"  files: {files}")
+    return {"truth": TRUTH, "n": data.n, "summary": s, "fit_seconds": min(times), "files": files}
 
 
 if __name__ == "__main__":

@@ -3,9 +3,13 @@
 Euler (forward, in V, geometric steps) against the adaptive solve_ivp integrator: error of r_b at
 V = 1e3 against a Radau reference at rtol 1e-12, the observed order of Euler, and runtime against
 error (``ode_convergence.png``, ``ode_convergence.csv``).
+
+    python -m studies.ode_convergence [--out-dir DIR] [--quick]
+
+``--quick`` measures the first case only, with 125 ... 1000 Euler steps a decade, rtol 1e-3 ... 1e-6
+and one timing each. ``main`` returns the observed orders of Euler per case.
 """
 
-import argparse
 import math
 import os
 import time
@@ -14,7 +18,8 @@ import numpy as np
 
 from continuum.model import growth
 from continuum.model.energy_function import load_default
-from biofilm.files import save_figure
+from biofilm.files import save_figure, write_csv_atomic
+from studies import option_parser
 
 #: (H, M) of the measured cases: moderate friction, stiff small friction, friction-dominated.
 CASES = [(0.1, 1.0), (1e-2, 100.0), (10.0, 10.0)]
@@ -32,18 +37,18 @@ def _timed(fn, repeat):
     return out, best
 
 
-def measure(ef, cases=CASES, repeat=3):
+def measure(ef, cases=CASES, repeat=3, euler_steps=EULER_STEPS, adaptive_rtol=ADAPTIVE_RTOL):
     """Rows (H, M, method, setting, error, seconds, rhs evaluations); error relative on r_b."""
     rows = []
     for H, M in cases:
         ref = growth.integrate(H, M, V_MAX, ef=ef, rtol=1e-12, atol=1e-14,
                                ivp_method="Radau").r_b[-1]
-        for n in EULER_STEPS:
+        for n in euler_steps:
             traj, sec = _timed(lambda: growth.integrate(H, M, V_MAX, method="euler", ef=ef,
                                                         steps_per_decade=n), repeat)
             rows.append((H, M, "euler", n, abs(traj.r_b[-1] / ref - 1), sec,
                          traj.rhs_evaluations))
-        for rtol in ADAPTIVE_RTOL:
+        for rtol in adaptive_rtol:
             traj, sec = _timed(lambda: growth.integrate(H, M, V_MAX, ef=ef, rtol=rtol,
                                                         atol=rtol * 1e-2), repeat)
             rows.append((H, M, "adaptive", rtol, abs(traj.r_b[-1] / ref - 1), sec,
@@ -58,19 +63,21 @@ def observed_orders(rows, H, M):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out-dir", default=os.path.join("out", "studies"))
+    parser = option_parser(__doc__, quick_help="first case, 4 Euler and 4 adaptive runs, one "
+                                               "timing each")
     args = parser.parse_args(argv)
     ef = load_default()
     growth.integrate(0.1, 1.0, V_MAX, ef=ef)  # warm-up
-    rows = measure(ef)
-    os.makedirs(args.out_dir, exist_ok=True)
-    with open(os.path.join(args.out_dir, "ode_convergence.csv"), "w") as fh:
-        fh.write("H,M,method,setting,rel_error,seconds,rhs_evaluations\n")
-        for r in rows:
-            # float(): under numpy 2 the repr of a numpy scalar is 'np.float64(...)'
-            cells = [repr(float(v)) if isinstance(v, (float, np.floating)) else str(v) for v in r]
-            fh.write(",".join(cells) + "\n")
+    cases = CASES[:1] if args.quick else CASES
+    if args.quick:
+        rows = measure(ef, cases, repeat=1, euler_steps=EULER_STEPS[:4],
+                       adaptive_rtol=ADAPTIVE_RTOL[:4])
+    else:
+        rows = measure(ef, cases)
+    write_csv_atomic(os.path.join(args.out_dir, "ode_convergence.csv"),
+                     ["# python -m studies.ode_convergence; rel_error of r_b at V = 1e3"],
+                     ["H", "M", "method", "setting", "rel_error", "seconds", "rhs_evaluations"],
+                     rows)
 
     import matplotlib
 
@@ -78,7 +85,7 @@ def main(argv=None):
     import matplotlib.pyplot as plt
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10.5, 4.2), constrained_layout=True)
-    for (H, M), colour in zip(CASES, ["tab:blue", "tab:orange", "tab:green"]):
+    for (H, M), colour in zip(cases, ["tab:blue", "tab:orange", "tab:green"]):
         eu = [r for r in rows if r[:2] == (H, M) and r[2] == "euler"]
         ad = [r for r in rows if r[:2] == (H, M) and r[2] == "adaptive"]
         ax.loglog([r[3] for r in eu], [r[4] for r in eu], "o-", color=colour,
@@ -87,7 +94,7 @@ def main(argv=None):
                   label=f"Euler, H={H:g}, M={M:g}")
         bx.loglog([r[5] * 1e3 for r in ad], [r[4] for r in ad], "s--", color=colour,
                   label=f"adaptive (LSODA), H={H:g}, M={M:g}")
-    n = np.array(EULER_STEPS, dtype=float)
+    n = np.array(sorted({r[3] for r in rows if r[2] == "euler"}), dtype=float)
     ax.loglog(n, 0.5 * rows[0][4] * n[0] / n, "k:", label="slope -1 (first order)")
     ax.set_xlabel("Euler steps per decade of V")
     ax.set_ylabel("relative error of r_b at V = 1e3")
@@ -100,12 +107,15 @@ def main(argv=None):
         a.legend(fontsize=7)
     save_figure(fig, os.path.join(args.out_dir, "ode_convergence.png"))
     plt.close(fig)
-    for H, M in CASES:
-        orders = ", ".join(f"{o:.3f}" for o in observed_orders(rows, H, M))
-        print(f"H={H:g} M={M:g}: Euler observed orders {orders}")
+    result = {"cases": {}}
+    for H, M in cases:
+        orders = observed_orders(rows, H, M)
+        result["cases"][f"H={H:g},M={M:g}"] = {"H": H, "M": M, "euler_orders": orders}
+        print(f"H={H:g} M={M:g}: Euler observed orders {', '.join(f'{o:.3f}' for o in orders)}")
     print(f"{'H':>6} {'M':>6} {'method':>9} {'setting':>9} {'rel.error':>10} {'ms':>8} {'rhs':>7}")
     for r in rows:
         print(f"{r[0]:6g} {r[1]:6g} {r[2]:>9} {r[3]:9g} {r[4]:10.2e} {r[5] * 1e3:8.3f} {r[6]:7d}")
+    return result
 
 
 if __name__ == "__main__":

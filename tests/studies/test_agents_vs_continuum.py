@@ -1,7 +1,6 @@
-"""studies.agents_vs_continuum: parameter mapping, outputs, and the soft/stiff ordering."""
+"""studies.agents_vs_continuum: parameter mapping and the soft/stiff ordering (its --quick run is in
+test_studies.py)."""
 
-import csv
-import json
 import math
 
 import numpy as np
@@ -49,28 +48,6 @@ def test_continuum_stiff_gel_is_flatter_at_mature_volumes():
     assert rb_soft[-1] > 1.5
     assert np.all(rb_stiff > 1.5 * rb_soft)
     assert np.all(th_stiff < th_soft - 40.0)
-
-
-def test_quick_study_writes_consistent_outputs(tmp_path):
-    result = study.main(["--quick", "--out", str(tmp_path)])
-    for name in ("agents_vs_continuum.png", "agents_vs_continuum.csv", "agents_vs_continuum.json"):
-        assert (tmp_path / name).exists()
-    with open(tmp_path / "agents_vs_continuum.json") as fh:
-        saved = json.load(fh)
-    assert saved["generations"] == study.QUICK_GENERATIONS
-    for name in study.GELS:
-        gel = saved["gels"][name]
-        assert gel["cells"] == 2 ** study.QUICK_GENERATIONS
-        assert 0.0 < gel["agents"]["theta_deg"] < 180.0
-        assert gel["agents"]["r_b_over_ri"] > 0.0
-        # the colony starts inside the defect and the continuum interface cannot recede
-        assert gel["continuum"]["r_b_over_ri"] >= 1.0
-    with open(tmp_path / "agents_vs_continuum.csv") as fh:
-        rows = list(csv.DictReader(fh))
-    assert {r["gel"] for r in rows} == set(study.GELS)
-    V = [float(r["V_over_ri3"]) for r in rows if r["gel"] == "soft"]
-    assert V == sorted(V) and V[-1] == pytest.approx(saved["gels"]["soft"]["V_final_over_ri3"])
-    assert set(result["stiff_flatter_than_soft"]) == {"agents", "continuum"}
 
 
 @pytest.mark.slow

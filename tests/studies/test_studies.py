@@ -1,0 +1,132 @@
+"""Every study's ``--quick`` mode, run in-process into tmp_path, and one physical number it produces.
+
+Like a gallery of examples that must keep running, but each test also asserts a result that the
+physics fixes and a wrong model would miss. Quick-run times (2-core VM, shared, load ~7) are in the
+comments; every one is under 30 s, so none is marked slow (the two FE studies run serially here).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+
+def _run(module, tmp_path, *extra):
+    return module.main(["--quick", "--out-dir", str(tmp_path), *extra])
+
+
+@pytest.mark.parametrize("name", ["energy_function", "regime_map", "contact_angle_vs_agarose",
+                                  "ode_convergence", "fit_example", "cohesive_vs_energy_model",
+                                  "delamination_bifurcation", "agents_vs_continuum"])
+def test_every_study_prints_help_without_running(name, capsys):
+    import importlib
+
+    module = importlib.import_module(f"studies.{name}")
+    with pytest.raises(SystemExit) as stop:
+        module.main(["--help"])
+    assert stop.value.code == 0
+    out = capsys.readouterr().out
+    assert "--out-dir" in out and "--quick" in out
+
+
+def test_energy_function_small_x_limit(tmp_path):
+    # ~1 s. Sneddon: f -> 3/4 x^2 as x -> 0; the table's first point is 7.7e-6 from it
+    # (docs/energy-function.md), so 1e-4 is the target of the table, not a loose bound.
+    from studies import energy_function as study
+
+    out = _run(study, tmp_path)
+    assert (tmp_path / "energy_function.png").stat().st_size > 0
+    assert out["f_over_x2_at_x_min"] == pytest.approx(0.75, abs=1e-4)
+
+
+def test_regime_map_delamination_exponent(tmp_path):
+    # ~3 s. H = 0, M = 1e3: r_b ~ V^(2/5) once x = V / r_b^3 >> 1, from F ~ c x^(1/2) in
+    # M F r_b = 1; the last decade (V = 1e4 ... 1e5, x ~ 1e3) gives it to 2e-3.
+    from studies import regime_map as study
+
+    out = _run(study, tmp_path)
+    assert (tmp_path / "regime_map.csv").stat().st_size > 0
+    delamination = next(v for k, v in out["slopes"].items() if k.startswith("delamination"))
+    assert delamination["slope_last_decade"] == pytest.approx(0.4, abs=2e-3)
+
+
+def test_contact_angle_falls_with_agarose_and_mutant_is_flatter(tmp_path):
+    # ~2 s. A stiffer gel (more agarose) flattens the biofilm; without basal friction the mutant
+    # spreads further at 2 % agarose, i.e. a smaller contact angle than the wild type.
+    from studies import contact_angle_vs_agarose as study
+
+    out = _run(study, tmp_path)
+    assert out["compare_percent"] == pytest.approx(2.0)
+    curves = out["curves"]
+    for curve in curves.values():
+        assert np.all(np.diff(curve["theta_deg"]) <= 1e-9), curve["strain"]
+        assert curve["theta_first_deg"] > 90.0 > curve["theta_last_deg"]
+    for cells in (1e3, 1e4, 3e4):
+        wt, mutant = curves[f"wild_type_{cells:g}"], curves[f"mutant_{cells:g}"]
+        assert mutant["theta_compare_deg"] < wt["theta_compare_deg"] - 1.0
+
+
+def test_ode_convergence_euler_is_first_order(tmp_path):
+    # ~3 s. Forward Euler in V: the error of r_b halves with the step (orders 1.001, 1.001, 1.000).
+    from studies import ode_convergence as study
+
+    out = _run(study, tmp_path)
+    (case,) = out["cases"].values()
+    assert case["euler_orders"][-1] == pytest.approx(1.0, abs=0.03)
+
+
+def test_fit_example_recovers_gamma(tmp_path):
+    # ~5 s. 20 synthetic biofilms with 2-degree noise: the 95 % interval of Gamma contains the
+    # true 0.02 N/m, and is informative (narrower than +-20 %).
+    from studies import fit_example as study
+
+    out = _run(study, tmp_path)
+    lo, hi = out["summary"]["intervals"]["Gamma_N_per_m"]
+    true = out["truth"]["Gamma"]
+    assert lo < true < hi
+    assert hi - lo < 0.4 * true
+
+
+def test_cohesive_approaches_energy_model_at_the_strongest_interface(tmp_path):
+    # ~12 s serial (two FE paths to V = 1.5). At sigma_max = 1.4 mu, l_c = 0.1 r_i and the
+    # cohesive r_b(1.5) is 3.2 % below the Griffith r_b of the energy model (1.737 r_i).
+    from studies import cohesive_vs_energy_model as study
+
+    out = _run(study, tmp_path)
+    strongest = max(out["cases"].values(), key=lambda c: c["sigma_max"])
+    assert strongest["V"] == pytest.approx(1.5)
+    assert strongest["r_b"] == pytest.approx(strongest["r_b_energy_model"], rel=0.05)
+
+
+def test_delamination_bifurcation_energy_balance(tmp_path):
+    # ~22 s serial (four FE paths to V = 3). Work of the pressure = gel energy + interface energy
+    # + energy released in stepped-over jumps, to the step control's tolerance 2e-3 of the work,
+    # on the uniform, the tough-edge (two jumps) and the random-toughness paths.
+    from studies import delamination_bifurcation as study
+
+    out = _run(study, tmp_path)
+    errors = [r["max_energy_balance_error"] for r in out["initiation"]]
+    errors += out["random"]["max_energy_balance_error"]
+    assert len(errors) == 4
+    assert max(errors) < 2e-3
+    assert all(math.isclose(r["V_final"], 3.0, rel_tol=1e-9) for r in out["initiation"])
+
+
+def test_agents_vs_continuum_quick(tmp_path):
+    # ~6 s. 3 generations: 8 cells, V = 0.28 r_i^3, below both gels' onset volumes, so the
+    # continuum interface is still pinned at the defect edge (r_b = r_i) while the agents' colony
+    # is a dome of 8 cells on either gel.
+    import json
+
+    from studies import agents_vs_continuum as study
+
+    result = _run(study, tmp_path)
+    for name in ("agents_vs_continuum.png", "agents_vs_continuum.csv"):
+        assert (tmp_path / name).stat().st_size > 0
+    with open(tmp_path / "agents_vs_continuum.json") as fh:
+        assert json.load(fh) == json.loads(json.dumps(result))
+    for name in study.GELS:
+        gel = result["gels"][name]
+        assert gel["cells"] == 2 ** study.QUICK_GENERATIONS
+        assert 0.0 < gel["agents"]["theta_deg"] < 180.0
+        assert gel["continuum"]["r_b_over_ri"] == pytest.approx(1.0, abs=1e-9)
