@@ -25,7 +25,11 @@ def read_table(path=TABLE):
 
 
 def test_small_x_matches_sneddon_penny_crack():
-    # REFERENCE.md: f -> 3/4 x^2, p -> 3/2 x, h -> 3x / (2 pi) as x -> 0
+    # Sneddon's pressurised penny crack of radius r_b: an incompressible gel bonded to rigid glass has
+    # Dundurs' beta = (1 - 2 nu) / (2 (1 - nu)) = 0, so the gel holds one half of the symmetric crack,
+    # V = 8 (1 - nu^2) p r_b^3 / (3 E) and apex height 4 (1 - nu^2) p r_b / (pi E) with E = 3 mu:
+    # p = (3/2) mu x, f = int p dx = (3/4) x^2, h = 3 x r_b / (2 pi) as x -> 0. Measured at level 1,
+    # x = 1e-3: f, p, h, F within 1.2e-3, 1.2e-3, 0.9e-3, 1.3e-3.
     r = energy(1e-3, level=1)
     x = r["x"]
     assert abs(r["f"] / (0.75 * x**2) - 1) < 3e-3
@@ -58,7 +62,7 @@ def test_work_of_the_pressure_equals_the_stored_energy():
     f = np.array([r["f"] for r in rows])
     # U(V) - U(V0) = int p dV, integrated in ln V where p V is smooth
     work = f[0] + CubicSpline(np.log(V), p * V).integrate(np.log(V[0]), np.log(V[-1]))
-    assert abs(work - f[-1]) / f[-1] < 1e-3
+    assert abs(work - f[-1]) / f[-1] < 2e-5  # measured 6.4e-6
     # and the pressure rises monotonically (no limit point in p(V))
     assert np.all(np.diff(p) > 0)
 
@@ -122,7 +126,7 @@ def test_compressible_tables_approach_the_incompressible_one():
     assert f[0.45] < f[0.49] < f[0.499] < f[0.5]
     gaps = [abs(f[nu] - f[0.5]) / f[0.5] for nu in (0.45, 0.49, 0.499)]
     assert gaps[0] > gaps[1] > gaps[2]
-    assert gaps[2] < 2e-3
+    assert gaps[2] < 2e-3  # measured 1.82e-3: the O(1 - 2 nu) gap at nu = 0.499
 
 
 def test_truncation_radius_is_negligible():
@@ -132,7 +136,7 @@ def test_truncation_radius_is_negligible():
         rows, failure = fem_path([1e-2, 1, 10, x], level=1, R_out=R_out)
         assert failure is None
         values.append(rows[-1]["f"])
-    assert abs(values[1] - values[0]) / values[1] < 1e-3
+    assert abs(values[1] - values[0]) / values[1] < 5e-4  # measured 1.8e-4
 
 
 def test_bad_input_raises_value_error():
