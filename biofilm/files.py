@@ -90,12 +90,13 @@ def atomic_path(path):
     Missing parent folders are created.
     """
     path = check_target(path)
-    if os.path.islink(path):
-        path = os.path.realpath(path)
-        check_target(path)
     if _is_special(path):
         yield path
         return
+    if os.path.islink(path):
+        # A link to a regular file (a link to /dev/stdout was handled above: resolving that one
+        # gives names such as /proc/self/fd/pipe:[...] that cannot be created).
+        path = os.path.realpath(path)
     folder, name = os.path.split(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
     tmp = _create_temp(folder, name)

@@ -5,6 +5,8 @@ import importlib
 import json
 import os
 import stat
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -14,6 +16,7 @@ from biofilm.errors import ConvergenceError, SolverError
 from continuum.model.energy_function import DEFAULT_TABLE
 from meshes.cache import cached_msh
 
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # biofilm.cli re-exports the function main, which hides the module of the same name.
 cli_main = importlib.import_module("biofilm.cli.main")
 
@@ -165,6 +168,14 @@ def test_a_fifo_is_written_directly(tmp_path):
     assert data == b"# c\nx\r\n1.5\r\n"
     assert stat.S_ISFIFO(os.stat(fifo).st_mode)
     assert os.listdir(tmp_path) == ["pipe"]
+
+
+def test_dev_stdout_as_a_pipe_is_written_directly():
+    code = ("from biofilm.files import write_csv_atomic; "
+            "write_csv_atomic('/dev/stdout', ['# c'], ['x'], [[1.5]])")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, cwd=ROOT, timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout == b"# c\nx\r\n1.5\r\n"
 
 
 def test_a_symlink_is_followed_and_kept(tmp_path):
