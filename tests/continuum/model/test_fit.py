@@ -42,16 +42,27 @@ def test_zero_noise_recovers_truth():
 
 
 def test_coverage_of_95_percent_wald_intervals():
-    """100 seeded data sets with 2-degree noise: truth inside the 95 % interval >= 90 times."""
-    hits = np.zeros(3, dtype=int)
-    joint = 0
+    """100 seeded data sets with 2-degree noise: the 95 % Wald intervals cover the truth 88-99 times
+    and their mean half-width matches the spread of the estimates (t quantile x their s.d.).
+
+    Measured: coverage 93, 96, 95 / 100 (r_i, Gamma, eta_wt); mean half-width / (1.96 s.d.) 1.04,
+    1.12, 1.04 (the t quantile of ~33 dof is 3.7 % above 1.96; the s.d. of 100 estimates is itself
+    uncertain by 7 %); bias of the mean log-estimate within 1 standard error.
+    """
+    est, half, hits = [], [], np.zeros(3, dtype=int)
     for seed in range(100):
         res = fit.fit(synthetic(2.0, seed), fixed_eta={"mutant": 0.0}, n_starts=1)
-        inside = (np.log(res.lower) <= TRUTH) & (TRUTH <= np.log(res.upper))
-        hits += inside
-        joint += bool(inside.all())
-    print(f"coverage r_i, Gamma, eta_wt: {hits.tolist()} / 100; all three at once: {joint}")
-    assert np.all(hits >= 90), hits
+        lo, hi = np.log(res.lower), np.log(res.upper)
+        hits += (lo <= TRUTH) & (TRUTH <= hi)
+        est.append(res.p)
+        half.append(0.5 * (hi - lo))
+    est, half = np.array(est), np.array(half)
+    spread = est.std(axis=0, ddof=1)
+    ratio = half.mean(axis=0) / (1.96 * spread)
+    print(f"coverage r_i, Gamma, eta_wt: {hits.tolist()} / 100; half-width / (1.96 sd): {ratio}")
+    assert np.all((hits >= 88) & (hits <= 99)), hits
+    assert np.all((ratio > 0.85) & (ratio < 1.25)), ratio
+    assert np.all(np.abs(est.mean(axis=0) - TRUTH) < 3 * spread / 10)
 
 
 def test_radii_enter_the_fit():
@@ -82,12 +93,19 @@ def test_friction_limited_only_is_reported_not_printed():
 
 
 def test_bootstrap_is_seeded_and_covers_estimate():
+    """40 residual-bootstrap refits: the percentile interval contains the estimate and the refits'
+    spread matches the Wald standard deviation (measured s.d. ratio 0.88, 0.97, 0.90; the s.d. of
+    40 samples is uncertain by 11 %); the first refits do not depend on how many follow."""
     data = synthetic(2.0, 4)
-    a = fit.fit(data, fixed_eta={"mutant": 0.0}, n_starts=1, bootstrap=6, seed=7)
-    b = fit.fit(data, fixed_eta={"mutant": 0.0}, n_starts=1, bootstrap=6, seed=7)
-    np.testing.assert_array_equal(a.bootstrap_samples, b.bootstrap_samples)
+    wald = fit.fit(data, fixed_eta={"mutant": 0.0}, n_starts=1)
+    a = fit.fit(data, fixed_eta={"mutant": 0.0}, n_starts=1, bootstrap=40, seed=7)
+    b = fit.fit(data, fixed_eta={"mutant": 0.0}, n_starts=1, bootstrap=3, seed=7)
+    np.testing.assert_array_equal(a.bootstrap_samples[:3], b.bootstrap_samples)
     assert "bootstrap" in a.interval_method
-    assert np.all(a.lower < a.upper)
+    np.testing.assert_array_equal(a.p, wald.p)
+    assert np.all((a.lower < np.exp(a.p)) & (np.exp(a.p) < a.upper))
+    ratio = a.bootstrap_samples.std(axis=0, ddof=1) / wald.sd
+    assert np.all((ratio > 0.7) & (ratio < 1.3)), ratio
 
 
 def test_predict_rows_matches_parameters_predict():
