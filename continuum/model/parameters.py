@@ -13,7 +13,9 @@ Cell volume for ``--cells``: the agent model's cell-matrix composite is a sphero
 R = 0.8 um; cells are born with cylinder length L0 = 1 um and divide at 2 L0, so the mean cylinder
 length of an exponentially growing population is 2 ln 2 L0 = 1.39 um and the mean volume
 pi R^2 (2 ln 2 L0) + 4/3 pi R^3 = 4.93 um^3 (:data:`CELL_VOLUME`). A mature biofilm of 1e4 cells
-is then V = 4.9e4 um^3 = 394 r_i^3, in the O(1e2-1e3) range stated in REFERENCE.md.
+is then V = 4.9e4 um^3 = 394 r_i^3, in the O(1e2-1e3) range of V / r_i^3 that mature biofilms
+reach (about 1e4 cells at the density plateau of Supplementary Fig. 2 of Nijjer et al., Nature
+Physics 19, 1936 (2023)).
 """
 
 import math
@@ -73,18 +75,33 @@ def modulus_number(mu, r_i, Gamma):
 class PhysicalParameters:
     """Gel, adhesion and growth parameters in SI units.
 
-    Attributes
-    ----------
-    mu : float
-        Gel shear modulus (Pa).
-    eta : float
-        Substrate friction coefficient (Pa s / m), >= 0.
-    g : float
-        Growth rate (1/s).
-    r_i : float
-        Initial defect radius (m).
-    Gamma : float
-        Adhesion energy of the gel-glass bond (N/m).
+    Each field against the symbol of Supplementary Notes 2 (Nijjer et al., Nature Physics 19, 1936
+    (2023), "Notes"), eqs. (7)-(14); defaults are the values stated there:
+
+    ======  =======  ==========================================  ======  ====================================
+    symbol  field    meaning                                     unit    source of the default
+    ======  =======  ==========================================  ======  ====================================
+    mu      mu       shear modulus of the gel (eq. (7))          Pa      no default; agarose law below
+    eta     eta      substrate friction coefficient (eq. (11))   Pa s/m  2e12 wild type: Notes, from the drag
+                                                                         on cells in flow (Beroz et al.); 0
+                                                                         for the adhesin-less mutant ("little
+                                                                         friction")
+    g       g        exponential growth rate, dV/dt = g V        1/s     0.6 / h: Notes (cell counts over time)
+    r_i     r_i      radius of the initial gel-glass defect      m       5 um: Notes, fit of the mutant's
+                                                                         contact-angle transition
+    Gamma   Gamma    adhesion energy of the gel-glass bond       N/m     0.02: Notes, same fit
+                     (eq. (7), U_d = Gamma pi (r_b^2 - r_i^2))
+    ======  =======  ==========================================  ======  ====================================
+
+    Derived (:attr:`H`, :attr:`M`, Notes after eq. (14)):
+
+    * H = eta g r_i^2 / (4 Gamma), dimensionless friction (:func:`friction_number`);
+    * M = 3 mu r_i / (2 pi Gamma), dimensionless modulus (:func:`modulus_number`);
+    * mu(c) from the agarose law log10(mu / Pa) = 2.7 log10(c) + 9.4, c the agarose mass fraction
+      (Notes, Supplementary Fig. 1: shear rheometry data of Zhang et al.), :func:`agarose_modulus`
+      and :meth:`from_agarose`; c = 0.005 gives 1.5 kPa, c = 0.02 gives 65 kPa.
+
+    At the defaults H = 0.104 and M = 0.18 (0.5 % agarose) to 7.8 (2 %).
     """
 
     mu: float
