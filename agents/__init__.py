@@ -8,10 +8,13 @@ Units throughout: length um, time h, force pN, hence stress pN/um^2 = Pa and ene
 
 Modules (one concept each): :mod:`params` (parameters), :mod:`state` (arrays of the scene),
 :mod:`geometry` (closest points), :mod:`contacts` (eqs. 1-6), :mod:`substrate` (glass),
-:mod:`gel` (particle gel), :mod:`neighbours` (cell lists), :mod:`forces` (assembly),
-:mod:`mobility` (drag tensors), :mod:`integrate` (adaptive step), :mod:`growth` (growth and
-division), :mod:`observables`, :mod:`io` (checkpoints, VTU, CSV), :mod:`plotting`,
-:mod:`simulation` (run loop) and :mod:`cli`.
+:mod:`gel` (particle gel), :mod:`neighbours` (cell and Verlet lists: skin, rebuild rule, carry-over
+across divisions), :mod:`forces` (assembly of forces and moments), :mod:`mobility` (drag tensors),
+:mod:`dynamics` (the overdamped right-hand side f(y)), :mod:`integrate` (the adaptive steppers:
+Runge-Kutta-Chebyshev, the default, and Heun-Euler), :mod:`threads` (Numba threads),
+:mod:`growth` (growth and division), :mod:`observables`, :mod:`io` (checkpoints, VTU, CSV),
+:mod:`plotting` and :mod:`simulation` (run loop); the command line is ``biofilm agents``
+(:mod:`biofilm.cli.agents`).
 """
 
 from agents.params import AgentParams

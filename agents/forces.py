@@ -448,7 +448,7 @@ def assemble(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, g
     """Forces ``fc``, moments ``mc``, gel forces ``fg`` (rows of the mobile particles), contact areas
     and energies of a scene, with neighbour lists built for this call (``use_lists=False``: all
     pairs). Time stepping reuses lists across evaluations instead
-    (:class:`agents.integrate.Dynamics`)."""
+    (:class:`agents.dynamics.Dynamics`)."""
     if parallel is None:
         parallel = use_threads(cpos.shape[0] + mobile.shape[0])
     _assemble_fresh(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr, gk, grest, kp,

@@ -1,16 +1,34 @@
-"""Explicit adaptive time stepping of the overdamped dynamics (Heun-Euler embedded pair).
+"""Time steppers of the overdamped dynamics (:mod:`agents.dynamics`): explicit and adaptive.
 
-One step from state y with step dt (velocities k = f(y) from :mod:`agents.forces` and
-:mod:`agents.mobility`):
+Two steppers advance the packed state y (positions, orientations, mobile gel positions) with the
+rate ``f(y)`` of :class:`agents.dynamics.Dynamics`; ``AgentParams.integrator`` picks one.
 
-    k1 = f(y),  y_E = y + dt k1,  k2 = f(y_E),  y_H = y + dt (k1 + k2) / 2,
+* :class:`ChebyshevStepper` (``"rkc"``, the default): first-order damped Runge-Kutta-Chebyshev.
+  The rigid cores' contact stiffness makes the system stiff (real negative eigenvalues, up to the
+  spectral radius rho); an s-stage Chebyshev step is stable for ``rho dt <= beta(s) ~ 1.93 s^2``,
+  so a step costs ~sqrt(rho dt) force evaluations instead of the ~rho dt of a classical explicit
+  method at the same dt - why it is the default. rho is estimated by a nonlinear power iteration
+  (every ``rho_every`` steps and after a rejection) and sets s; the displacement rule and the error
+  control set dt.
+* :class:`HeunStepper` (``"heun"``): the Heun-Euler embedded pair, two evaluations per attempt,
+  ``k1 = f(y), y_E = y + dt k1, k2 = f(y_E), y_H = y + dt (k1 + k2) / 2``; stable only while
+  ``rho dt`` is of order one.
 
-with the local error estimate ``err = |y_H - y_E| = dt |k2 - k1| / 2`` measured as the largest
-displacement difference of any cell end or gel particle (um). The step is accepted when
-``err <= tolerance`` *and* the largest displacement ``dt max|k|`` is at most ``max_step_fraction * R``;
-the next step is ``dt * min(2, max(0.3, 0.9 sqrt(tolerance / err)))`` (capped by the displacement rule
-and ``dt_max``). Rejected steps retry with the reduced dt, so no step moves anything by more than a
-fixed fraction of a cell radius and a run cannot blow up.
+Both control the step alike (docs/agents.md, "Time stepping and step control"):
+
+1. displacement rule: no cell end (translation plus rotation) or gel particle moves by more than
+   ``max_step_fraction * R`` in a step (RKC: measured on the step taken, rejected beyond it and
+   beyond twice it without question; Heun: from the start and end speeds);
+2. error estimate ``err = dt |f(y1) - f(y0)| / 2``, the largest displacement difference of any
+   cell end or particle (um), accepted when ``err <= tolerance``; the next step is
+   ``dt min(2, max(0.3, 0.9 sqrt(tolerance / err)))``, at most ``dt_max``. RKC evaluates f(y1) at
+   the start state of the next step (lengths grown, orientations renormalised) and reuses it as the
+   next step's f(y0) when nothing else changed, checked bit for bit;
+3. a non-finite result, or (RKC) one that detaches from the glass a cell whose overlap exceeded
+   the adhesion's regularisation, is rejected and retried with a smaller dt.
+
+Rejected attempts retry with the reduced dt (not below ``dt_min``), so no accepted step moves
+anything by more than a fixed fraction of a cell radius and a run cannot blow up.
 """
 
 import math
@@ -18,11 +36,11 @@ import math
 import numba as nb
 import numpy as np
 
-from agents.forces import K_R, K_RGEL, PairBuffers, assemble, assemble_with_lists, pack
-from agents.neighbours import NeighbourList
-from agents.threads import use_threads
-from agents.mobility import cell_velocities
 from agents.substrate import ADHESION_REGULARISATION
+
+__all__ = ["ChebyshevStepper", "HeunStepper", "advance", "chebyshev_coefficients", "chebyshev_stage",
+           "largest_motion", "largest_motion_change", "loses_glass_contact", "step_extent",
+           "unit_orientations"]
 
 
 @nb.njit(cache=True)
@@ -157,186 +175,16 @@ def unit_orientations(y, n):
     return out
 
 
-@nb.njit(cache=True)
-def unpack_gel(y, mobile, gwork, n):
-    """Copy the mobile gel positions of the packed state ``y = [pos, ori, mobile gel positions]``
-    (n cells) into ``gwork``, which holds every gel particle."""
-    for p in range(mobile.shape[0]):
-        g = mobile[p]
-        for d in range(3):
-            gwork[g, d] = y[6 * n + 3 * p + d]
-
-
-@nb.njit(cache=True)
-def pack_rate(fc, mc, fg, area, clen, ori, mobile, mp, f, vc, wc, vg):
-    """Rate ``f = dy/dt = [v, omega x n, v_gel]`` of the packed state from the forces.
-
-    ``mp`` = [R, eta_ambient, eta, normal_drag_ratio, gel_drag]; ``vc``, ``wc``, ``vg`` receive the
-    velocities (:func:`agents.mobility.cell_velocities`; a gel particle moves at F / gel_drag).
-    """
-    n = clen.shape[0]
-    cell_velocities(fc, mc, area, clen, mp[0], mp[1], mp[2], mp[3], vc, wc)
-    for i in range(n):
-        for d in range(3):
-            f[3 * i + d] = vc[i, d]
-        ox, oy, oz = ori[i, 0], ori[i, 1], ori[i, 2]
-        f[3 * n + 3 * i] = wc[i, 1] * oz - wc[i, 2] * oy
-        f[3 * n + 3 * i + 1] = wc[i, 2] * ox - wc[i, 0] * oz
-        f[3 * n + 3 * i + 2] = wc[i, 0] * oy - wc[i, 1] * ox
-    for p in range(mobile.shape[0]):
-        g = mobile[p]
-        for d in range(3):
-            vg[p, d] = fg[g, d] / mp[4]
-            f[6 * n + 3 * p + d] = vg[p, d]
-
-
-class _Scene:
-    """The geometric part of :class:`agents.state.Cells` (what the force kernels read)."""
-
-    def __init__(self, pos, ori, length):
-        self.pos, self.ori, self.length = pos, ori, length
-        self.n = pos.shape[0]
-
-
-class Dynamics:
-    """Velocities of a scene and its adaptive step.
+class HeunStepper:
+    """The Heun-Euler embedded pair with error and displacement control (the ``"heun"`` integrator).
 
     Parameters
     ----------
-    params : AgentParams
-    lattice : agents.gel.GelLattice or None
+    dynamics : agents.dynamics.Dynamics
     """
 
-    def __init__(self, params, lattice=None):
-        self.params = params
-        self.lattice = lattice
-        if lattice is not None:
-            from agents.gel import springs_to_csr
-
-            self.csr = springs_to_csr(lattice.n, lattice.pairs, lattice.stiffness, lattice.rest)
-            self.kp = pack(params, lattice.k)
-            self.anchor = lattice.anchor
-        else:
-            self.csr = (np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0),
-                        np.zeros(0))
-            self.kp = pack(params, 0.0)
-            self.anchor = np.zeros((0, 3))
-        self.use_lists = True
-        self.parallel = None  # None: by scene size and thread count (agents.forces.use_threads)
-        self.energies = np.zeros(5)
-        # energies in packed_rate only on request: the steps never use them (forces are the same bits)
-        self.track_energies = False
-        self._no_energies = np.zeros(0)
-        self.evaluations = 0
-        # Verlet lists (agents.neighbours): rebuilt when something moved or grew by more than the
-        # skin allows; the forces do not depend on when they were built
-        self.skin = 0.6
-        self.lists = None  # NeighbourList of the last build or carry-over
-        self.list_builds = 0
-        # lists carried over divisions (Dynamics.divided) rather than rebuilt
-        self.patch_divisions = True
-        self.patched_divisions = 0
-        p = params
-        self._mp = np.array([p.R, p.eta_ambient, p.eta, p.normal_drag_ratio, p.gel_drag])
-        # kept between evaluations: the kernels overwrite them (agents.forces.PairBuffers)
-        self.buffers = PairBuffers()
-        self._fg = np.empty((0, 3))
-
-    def forces(self, cells, gpos, mobile, bonded):
-        """Forces, moments, gel forces (rows of all particles), contact areas; energies in self."""
-        n = cells.n
-        fc = np.zeros((n, 3))
-        mc = np.zeros((n, 3))
-        fg = np.zeros_like(gpos)
-        area = np.zeros(n)
-        start, nbr, k, rest = self.csr
-        if not self.use_lists:
-            assemble(cells.pos, cells.ori, cells.length, gpos, mobile, bonded, self.anchor, start,
-                     nbr, k, rest, self.kp, False, fc, mc, fg, area, self.energies,
-                     parallel=self.parallel)
-            self.evaluations += 1
-            return fc, mc, fg, area
-        self._ensure_lists(cells.pos, cells.ori, cells.length, gpos, mobile)
-        assemble_with_lists(cells.pos, cells.ori, cells.length, gpos, mobile, bonded, self.anchor,
-                            start, nbr, k, rest, self.kp, *self.lists.arrays, fc, mc, fg, area,
-                            self.energies, parallel=self.parallel, buffers=self.buffers)
-        self.evaluations += 1
-        return fc, mc, fg, area
-
-    def _ensure_lists(self, pos, ori, clen, gpos, mobile):
-        """Rebuild the neighbour lists unless they still hold every pair in contact."""
-        if self.lists is None or not self.lists.still_valid(pos, ori, clen, gpos, mobile):
-            self.lists = NeighbourList.build(pos, ori, clen, gpos, mobile, self.kp[K_R],
-                                             self.kp[K_RGEL], self.skin)
-            self.list_builds += 1
-
-    def divided(self, before, which, after):
-        """Carry the neighbour lists over a division of the cells ``which`` of ``before`` (the
-        state just before, grown) into ``after`` (:func:`agents.growth.divide`) instead of
-        rebuilding them at the next evaluation (:meth:`agents.neighbours.NeighbourList.after_division`:
-        the same forces, bit for bit). At 4226 cells a list build costs 26-38 ms, and a division
-        happens every ten steps or so; with ``patch_divisions = False`` the next evaluation
-        rebuilds."""
-        if not self.patch_divisions or self.lists is None or self.lists.n_cells != before.n:
-            return
-        m = self.lattice.n if self.lattice is not None else 0
-        self.lists = self.lists.after_division(m, which, before, after)
-        self.patched_divisions += 1
-
-    def packed_rate(self, y, clen, gwork, mobile, bonded):
-        """(f, (vc, wc, vg)) of the packed state ``y = [pos, ori, mobile gel positions]`` (see
-        :func:`pack_rate`); ``gwork`` holds all gel particles and has its mobile rows overwritten
-        from y. Neighbour lists are reused while :meth:`NeighbourList.still_valid` holds.
-        Falls back to :meth:`velocities` for the all-pairs kernel."""
-        n = clen.shape[0]
-        nmob = mobile.shape[0]
-        parallel = self.parallel
-        if parallel is None:
-            parallel = use_threads(n + nmob)
-        if not self.use_lists:
-            pos = y[:3 * n].reshape(n, 3)
-            ori = y[3 * n:6 * n].reshape(n, 3)
-            if nmob:
-                gwork[mobile] = y[6 * n:].reshape(-1, 3)
-            trial = _Scene(pos, ori, clen)
-            vc, wc, vg = self.velocities(trial, gwork, mobile, bonded)
-            return (np.concatenate([vc.ravel(), np.cross(wc, ori).ravel(), vg.ravel()]),
-                    (vc, wc, vg))
-        f = np.empty_like(y)
-        vc = np.empty((n, 3))
-        wc = np.empty((n, 3))
-        vg = np.empty((nmob, 3))
-        pos = y[:3 * n].reshape(n, 3)
-        ori = y[3 * n:6 * n].reshape(n, 3)
-        start, nbr, k, rest = self.csr
-        # separate calls rather than one fused kernel: a cached Numba function that calls a
-        # threaded one crashes when it is loaded from the cache (numba 0.56)
-        unpack_gel(y, mobile, gwork, n)
-        self._ensure_lists(pos, ori, clen, gwork, mobile)
-        fc = np.empty((n, 3))
-        mc = np.empty((n, 3))
-        if self._fg.shape != gwork.shape:
-            self._fg = np.empty_like(gwork)
-        fg = self._fg  # only the mobile rows are written and read, each time
-        area = np.empty(n)
-        energies = self.energies if self.track_energies else self._no_energies
-        assemble_with_lists(pos, ori, clen, gwork, mobile, bonded, self.anchor, start, nbr, k, rest,
-                            self.kp, *self.lists.arrays, fc, mc, fg, area, energies, parallel=parallel,
-                            buffers=self.buffers)
-        pack_rate(fc, mc, fg, area, clen, ori, mobile, self._mp, f, vc, wc, vg)
-        self.evaluations += 1
-        return f, (vc, wc, vg)
-
-    def velocities(self, cells, gpos, mobile, bonded):
-        """(vc, wc, vg) with vg the velocities of the mobile gel particles only."""
-        p = self.params
-        fc, mc, fg, area = self.forces(cells, gpos, mobile, bonded)
-        vc = np.empty_like(fc)
-        wc = np.empty_like(mc)
-        cell_velocities(fc, mc, area, cells.length, p.R, p.eta_ambient, p.eta, p.normal_drag_ratio,
-                        vc, wc)
-        vg = fg[mobile] / p.gel_drag
-        return vc, wc, vg
+    def __init__(self, dynamics):
+        self.dyn = dynamics
 
     def step(self, cells, gpos, mobile, bonded, dt, k1=None):
         """Attempt one Heun-Euler step.
@@ -348,9 +196,9 @@ class Dynamics:
         dt_next : float, the step to use next (or to retry with)
         k1 : the velocities at the start state (reusable after a rejection)
         """
-        p = self.params
+        p = self.dyn.params
         if k1 is None:
-            k1 = self.velocities(cells, gpos, mobile, bonded)
+            k1 = self.dyn.velocities(cells, gpos, mobile, bonded)
         vc1, wc1, vg1 = k1
         limit = p.max_step_fraction * p.R
         speed = largest_motion(cells.length, p.R, vc1, wc1, vg1)
@@ -363,7 +211,7 @@ class Dynamics:
                 gpos_e)
         trial = type(cells)(pos_e, ori_e, cells.length, cells.birth_length, cells.rate,
                             cells.generation)
-        vc2, wc2, vg2 = self.velocities(trial, gpos_e, mobile, bonded)
+        vc2, wc2, vg2 = self.dyn.velocities(trial, gpos_e, mobile, bonded)
         err = 0.5 * dt * largest_motion(cells.length, p.R, vc2 - vc1, wc2 - wc1, vg2 - vg1)
         speed2 = largest_motion(cells.length, p.R, vc2, wc2, vg2)
         grow = 2.0 if err == 0.0 else min(2.0, max(0.3, 0.9 * math.sqrt(p.tolerance / err)))

@@ -8,7 +8,7 @@ are not binned (they are farther than ``h`` from everything that is). :func:`gri
 grid by the contact range of the cells.
 
 Verlet lists. :func:`build_lists` searches the bins once for every pair closer than its range plus
-a *skin* (the buffer; 0.6 um in :class:`agents.integrate.Dynamics`) and stores the pairs in CSR form
+a *skin* (the buffer; 0.6 um in :class:`agents.dynamics.Dynamics`) and stores the pairs in CSR form
 with sorted rows: ``cc`` (cell -> cells, symmetric, with ``cc_mirror`` the slot of the reverse
 pair), ``cg`` (cell -> gel particles) and ``gc`` (mobile gel particle -> cells, with ``gc_src`` the
 slot of the same pair in ``cg``). The force kernels apply the exact contact test to every listed

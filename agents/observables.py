@@ -22,6 +22,8 @@ import numpy as np
 from agents.contacts import cell_cell_contact
 from agents.neighbours import bin_coords, build_cell_list, grid_for
 
+__all__ = ["basal_points", "max_cell_overlap", "measure"]
+
 
 @nb.njit(cache=True)
 def max_cell_overlap(cpos, cori, clen, R, E0, Ec, d_core):

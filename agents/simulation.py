@@ -1,7 +1,10 @@
 """The run loop: adaptive steps, growth, division, gel freezing and debonding, output, checkpoints.
 
-Order of operations in one accepted step of length dt (docs/agents.md, "Step control"):
-mechanics (Heun-Euler, :mod:`agents.integrate`) -> growth over dt -> divisions -> gel-glass
+Order of operations in one accepted step of length dt (docs/agents.md, "Time stepping and step
+control"): mechanics (a step of the stepper that ``AgentParams.integrator`` picks,
+:mod:`agents.integrate`: Runge-Kutta-Chebyshev by default, which retries its rejected attempts
+itself, or Heun-Euler, whose rejected attempts this loop retries) -> growth over dt -> divisions
+(the neighbour lists carried over, :meth:`agents.dynamics.Dynamics.divided`) -> gel-glass
 debonding -> (every ``freeze_every`` steps) release of frozen gel particles near cells ->
 observables when ``t`` passes the next output time -> checkpoint every ``checkpoint_every`` steps.
 """
@@ -16,12 +19,15 @@ import numpy as np
 from numpy.random import PCG64, Generator
 
 from agents import io
+from agents.dynamics import Dynamics
 from agents.gel import GelLattice, build_gel, near_cells
 from agents.growth import divide, draw_rate, grow, grown_lengths, ready_to_divide
-from agents.integrate import ChebyshevStepper, Dynamics
+from agents.integrate import ChebyshevStepper, HeunStepper
 from agents.observables import measure
 from agents.params import AgentParams
 from agents.state import Cells, Clock, Gel
+
+__all__ = ["Simulation"]
 
 _LATTICE_ARRAYS = ("reference", "fixed", "bottom", "anchor", "pairs", "stiffness", "rest")
 _LATTICE_SCALARS = ("k", "spacing", "half_width", "height")
@@ -79,6 +85,7 @@ class Simulation:
             self._release_near_cells()
         self.dynamics = Dynamics(self.params, self.lattice)
         self.stepper = ChebyshevStepper(self.dynamics)
+        self.heun = HeunStepper(self.dynamics)
         self._structure_changed = True
         self.seconds = 0.0
         self._snap_generation = 0
@@ -143,8 +150,8 @@ class Simulation:
             k1 = None
             dt = self.clock.dt
             while True:
-                ok, pos, ori, gnew, dt_next, k1 = self.dynamics.step(self.cells, gpos, mobile,
-                                                                      bonded, dt, k1)
+                ok, pos, ori, gnew, dt_next, k1 = self.heun.step(self.cells, gpos, mobile, bonded,
+                                                                  dt, k1)
                 if ok:
                     break
                 self.clock.rejected += 1
@@ -321,6 +328,7 @@ class Simulation:
                           bonded=arrays["gel_bonded"])
         sim.dynamics = Dynamics(sim.params, sim.lattice)
         sim.stepper = ChebyshevStepper(sim.dynamics)
+        sim.heun = HeunStepper(sim.dynamics)
         sim.stepper.rho = meta["rkc"]["rho"]
         sim.stepper.since_rho = meta["rkc"]["since_rho"]
         sim._structure_changed = meta["rkc"]["structure_changed"]

@@ -19,8 +19,9 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 import numpy as np  # noqa: E402
 
+from agents.dynamics import Dynamics  # noqa: E402
 from agents.gel import build_gel, near_cells  # noqa: E402
-from agents.integrate import Dynamics  # noqa: E402
+from agents.integrate import HeunStepper  # noqa: E402
 from agents.params import AgentParams  # noqa: E402
 from agents.state import Cells  # noqa: E402
 
@@ -66,12 +67,13 @@ def time_step(cells, lattice, mobile, params, parallel, repeats):
     dyn.parallel = parallel
     gpos = lattice.reference.copy()
     bonded = lattice.bonded.copy()
-    dyn.step(cells, gpos, mobile, bonded, 1e-9)  # compile / warm up
+    heun = HeunStepper(dyn)
+    heun.step(cells, gpos, mobile, bonded, 1e-9)  # compile / warm up
     best = math.inf
     for _ in range(3):
         t = time.perf_counter()
         for _ in range(repeats):
-            dyn.step(cells, gpos, mobile, bonded, 1e-9)
+            heun.step(cells, gpos, mobile, bonded, 1e-9)
         best = min(best, (time.perf_counter() - t) / repeats)
     return best
 

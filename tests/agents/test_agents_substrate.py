@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from agents.integrate import Dynamics
+from agents.dynamics import Dynamics
+from agents.integrate import ChebyshevStepper, HeunStepper
 from agents.params import AgentParams
 from agents.state import Cells
 
@@ -18,13 +19,13 @@ def test_single_cell_reaches_adhesive_equilibrium_height(sigma0):
     cells = Cells(pos=np.array([[0.0, 0.0, p.R - 0.1]]), ori=n[None].copy(), length=np.array([2.0]),
                   birth_length=np.array([1.0]), rate=np.array([0.0]),
                   generation=np.zeros(1, dtype=np.int64))
-    dyn = Dynamics(p)
+    heun = HeunStepper(Dynamics(p))
     empty = np.zeros((0, 3))
     mobile = np.zeros(0, dtype=np.int64)
     bonded = np.zeros(0, dtype=bool)
     dt, t = 1e-5, 0.0
     while t < 5.0:
-        ok, pos, ori, _, dt_next, _ = dyn.step(cells, empty, mobile, bonded, dt)
+        ok, pos, ori, _, dt_next, _ = heun.step(cells, empty, mobile, bonded, dt)
         if ok:
             cells.pos, cells.ori = pos, ori
             t += dt
@@ -36,8 +37,6 @@ def test_single_cell_reaches_adhesive_equilibrium_height(sigma0):
 
 
 def test_chebyshev_stepper_reaches_the_same_equilibrium_and_is_stable():
-    from agents.integrate import ChebyshevStepper
-
     p = AgentParams(gel=False)
     n = np.array([1.0, 0.0, 0.03])
     n /= np.linalg.norm(n)
