@@ -84,8 +84,8 @@ def figure(table, numbers, path, points=300):
         if table.x_max > x_hi:
             a.axvspan(x_hi, table.x_max, color="0.92", zorder=0)
         a.legend(fontsize=7)
-    axes[0, 0].text(0.98, 0.04, "grey: fitted large-x asymptote", transform=axes[0, 0].transAxes,
-                    ha="right", fontsize=7, color="0.4")
+    fig.suptitle(f"shipped f(x) table: extrapolated FEM for x <= {x_hi:g}, fitted large-x "
+                 "asymptote beyond (grey)", fontsize=9)
     fig.tight_layout()
     save_figure(fig, path)
     plt.close(fig)
