@@ -41,18 +41,20 @@ def test_energy_function_small_x_limit(tmp_path):
 
 def test_regime_map_delamination_exponent(tmp_path):
     # ~3 s. H = 0, M = 1e3: r_b ~ V^(2/5) once x = V / r_b^3 >> 1, from F ~ c x^(1/2) in
-    # M F r_b = 1; the last decade (V = 1e4 ... 1e5, x ~ 1e3) gives it to 2e-3.
+    # M F r_b = 1; the last decade (V = 1e4 ... 1e5, x ~ 1e3) gives 0.400012 (the -d of
+    # F = c x^(1/2) - d is 2 % of F there and bends the slope by about 1e-5).
     from studies import regime_map as study
 
     out = _run(study, tmp_path)
     assert (tmp_path / "regime_map.csv").stat().st_size > 0
     delamination = next(v for k, v in out["slopes"].items() if k.startswith("delamination"))
-    assert delamination["slope_last_decade"] == pytest.approx(0.4, abs=2e-3)
+    assert delamination["slope_last_decade"] == pytest.approx(0.4, abs=1e-4)
 
 
 def test_contact_angle_falls_with_agarose_and_mutant_is_flatter(tmp_path):
     # ~2 s. A stiffer gel (more agarose) flattens the biofilm; without basal friction the mutant
-    # spreads further at 2 % agarose, i.e. a smaller contact angle than the wild type.
+    # spreads further at 2 % agarose, i.e. a smaller contact angle than the wild type (measured
+    # 9.2 / 5.8 / 4.7 deg against 14.1 / 15.3 / 17.0 deg at 1e3 / 1e4 / 3e4 cells).
     from studies import contact_angle_vs_agarose as study
 
     out = _run(study, tmp_path)
@@ -72,12 +74,12 @@ def test_ode_convergence_euler_is_first_order(tmp_path):
 
     out = _run(study, tmp_path)
     (case,) = out["cases"].values()
-    assert case["euler_orders"][-1] == pytest.approx(1.0, abs=0.03)
+    assert case["euler_orders"][-1] == pytest.approx(1.0, abs=0.01)
 
 
 def test_fit_example_recovers_gamma(tmp_path):
     # ~5 s. 20 synthetic biofilms with 2-degree noise: the 95 % interval of Gamma contains the
-    # true 0.02 N/m, and is informative (narrower than +-20 %).
+    # true 0.02 N/m ([0.0182, 0.0209] measured), and is informative (narrower than +-20 %).
     from studies import fit_example as study
 
     out = _run(study, tmp_path)
