@@ -150,10 +150,25 @@ def test_a_failing_mesh_build_leaves_nothing_and_a_good_one_is_cached(tmp_path):
     assert first.read_text() == "$MeshFormat\n" and os.listdir(tmp_path) == [first.name]
 
 
+def _null_device(tmp_path):
+    """A character device like /dev/null inside tmp_path (a writer that renamed over it would replace
+    only this node, never the machine's /dev/null); a link to /dev/null where mknod is not permitted."""
+    node = tmp_path / "null"
+    try:
+        os.mknod(node, 0o666 | stat.S_IFCHR, os.stat("/dev/null").st_rdev)
+    except (PermissionError, OSError):
+        os.symlink("/dev/null", node)
+    return node
+
+
 @pytest.mark.parametrize("kind", sorted(WRITERS))
-def test_dev_null_is_written_not_replaced(kind):
-    WRITERS[kind]("/dev/null")
-    assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+def test_a_device_is_written_not_replaced(kind, tmp_path):
+    node = _null_device(tmp_path)
+    was_link = node.is_symlink()
+    WRITERS[kind](str(node))
+    assert stat.S_ISCHR(os.stat(node).st_mode)
+    assert node.is_symlink() == was_link
+    assert os.listdir(tmp_path) == ["null"]
 
 
 def test_a_fifo_is_written_directly(tmp_path):
