@@ -14,21 +14,25 @@ rate ``f(y)`` of :class:`agents.dynamics.Dynamics`; ``AgentParams.integrator`` p
   ``k1 = f(y), y_E = y + dt k1, k2 = f(y_E), y_H = y + dt (k1 + k2) / 2``; stable only while
   ``rho dt`` is of order one.
 
-Both control the step alike (docs/agents.md, "Time stepping and step control"):
+Step control, common to both (docs/agents.md, "Time stepping and step control"):
 
-1. displacement rule: no cell end (translation plus rotation) or gel particle moves by more than
-   ``max_step_fraction * R`` in a step (RKC: measured on the step taken, rejected beyond it and
-   beyond twice it without question; Heun: from the start and end speeds);
-2. error estimate ``err = dt |f(y1) - f(y0)| / 2``, the largest displacement difference of any
-   cell end or particle (um), accepted when ``err <= tolerance``; the next step is
+1. displacement rule: no cell end (translation plus rotation) or gel particle may move by more than
+   ``max_step_fraction * R`` in a step. Heun rejects a dt whose start speeds break it and caps the
+   next dt by the end speeds; RKC caps the first attempt by the start speeds and rejects a step
+   that moved anything farther (measured on the step taken), shrinking dt in proportion;
+2. error estimate ``err = dt |f(y1) - f(y0)| / 2``, the largest difference of displacement of any
+   cell end or particle (um): the step is accepted when ``err <= tolerance`` and the next is
    ``dt min(2, max(0.3, 0.9 sqrt(tolerance / err)))``, at most ``dt_max``. RKC evaluates f(y1) at
    the start state of the next step (lengths grown, orientations renormalised) and reuses it as the
    next step's f(y0) when nothing else changed, checked bit for bit;
-3. a non-finite result, or (RKC) one that detaches from the glass a cell whose overlap exceeded
-   the adhesion's regularisation, is rejected and retried with a smaller dt.
+3. RKC also rejects a result that is not finite, moves anything by more than twice the limit
+   (whatever the displacement rule), or
+   detaches from the glass a cell whose overlap exceeded the adhesion's regularisation (the
+   adhesion has no range: such a cell would be lost for good), and re-estimates rho after every
+   rejection.
 
-Rejected attempts retry with the reduced dt (not below ``dt_min``), so no accepted step moves
-anything by more than a fixed fraction of a cell radius and a run cannot blow up.
+A rejected attempt is retried with a smaller dt (not below ``dt_min``), so no step moves anything
+by more than a fixed fraction of a cell radius and a run cannot blow up.
 """
 
 import math
@@ -280,11 +284,20 @@ class ChebyshevStepper:
     The contact stiffness of the rigid cores (Ec) makes the overdamped system stiff, with real
     negative eigenvalues (symmetric stiffness times diagonal mobility). An s-stage Chebyshev method
     is stable for dt * rho <= beta(s) ~ 1.93 s^2, so the cost grows like sqrt(rho dt) instead of
-    rho dt. The step dt is set by the displacement rule only (``max_step_fraction * R`` for the
-    fastest cell end or particle, and ``dt_max``); the number of stages by the spectral radius rho,
-    estimated with a nonlinear power iteration every ``rho_every`` steps and after divisions. A step
-    whose result moves anything by more than twice the allowed displacement, or is not finite, is
-    rejected and retried with half the step and a fresh rho, so a run cannot blow up.
+    rho dt. The number of stages follows from the spectral radius rho (the smallest s with
+    ``beta(s) >= safety * rho * dt``), estimated with a nonlinear power iteration every
+    ``rho_every`` steps and after every rejection; dt from the step control of the module
+    docstring.
+
+    Parameters
+    ----------
+    dynamics : agents.dynamics.Dynamics
+    damping : the damping of the Chebyshev polynomial (beta(s) ~ (2 - 4 damping / 3) s^2).
+    rho_every : accepted steps between estimates of rho.
+    safety : factor on rho dt when choosing the stages.
+    error_control : accept by the error estimate (True) or by the displacement rule alone.
+    displacement_rule : ``"actual"`` (the displacement of the step taken) or ``"start"`` (dt
+        capped by the start speeds alone).
     """
 
     def __init__(self, dynamics, damping=0.05, rho_every=20, safety=1.2, error_control=True,
