@@ -9,7 +9,8 @@ from continuum.model.energy_function import DEFAULT_TABLE, load_default
 
 
 def test_agarose_law_reference_values():
-    """log10(mu / Pa) = 2.7 log10(c) + 9.4 (Nijjer et al. 2023, Suppl. Fig. 1): c = 0.005 -> 1.5 kPa, 0.02 -> 65 kPa."""
+    """log10(mu / Pa) = 2.7 log10(c) + 9.4 (Nijjer et al. 2023, Supplementary Fig. 1):
+    c = 0.005 -> 1.5 kPa, c = 0.02 -> 65 kPa."""
     assert P.agarose_modulus(0.5) == pytest.approx(10 ** (2.7 * math.log10(0.005) + 9.4))
     assert P.agarose_modulus(0.5) == pytest.approx(1.54e3, rel=0.01)
     assert P.agarose_modulus(2.0) == pytest.approx(65e3, rel=0.02)
