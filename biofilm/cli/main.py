@@ -48,6 +48,7 @@ SUBCOMMANDS = {
     "agents": ("biofilm.cli.agents", "agent-based simulation of a growing colony under a gel"),
     "fit": ("biofilm.cli.fit", "infer r_i, Gamma, eta from measured biofilm shapes"),
     "run": ("biofilm.cli.run", "the main job: regime map and contact angle vs agarose under out/"),
+    "sweep": ("biofilm.cli.sweep", "run a subcommand over a grid of parameters, a record per point"),
 }
 
 

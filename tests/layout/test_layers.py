@@ -20,6 +20,9 @@ OURS = {"biofilm", "continuum", "agents", "meshes", "studies", "benchmarks"}
 
 # layer -> (the modules it is made of, what its code may import besides the standard library)
 LAYERS = {
+    # the sweep engine is base (nothing of the science) but may start an mpi4py.futures pool and a
+    # tqdm bar; listed first so that it, not "base", is its layer
+    "sweep": (("biofilm.sweep",), {"numpy", "biofilm", "mpi4py", "tqdm"}),
     "base": (("biofilm",), {"numpy", "biofilm"}),
     "meshes": (("meshes",), {"numpy", "gmsh", "biofilm", "meshes"}),
     "continuum.model": (("continuum.model",), NUMERIC | {"biofilm", "continuum.model"}),
