@@ -49,7 +49,7 @@ def run(args):
     if args.save_fields is not None and os.path.exists(args.save_fields) \
             and not os.path.isdir(args.save_fields):
         raise ValueError(f"--save-fields {args.save_fields} exists and is not a directory")
-    comm = MPI.COMM_WORLD
+    comm = getattr(args, "comm", None) or MPI.COMM_WORLD  # a sweep gives each task COMM_SELF
     bar = None
     if comm.rank == 0 and sys.stderr.isatty():
         from tqdm import tqdm

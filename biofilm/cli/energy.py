@@ -64,4 +64,5 @@ def run(args):
     if args.save_fields is not None and os.path.exists(args.save_fields) \
             and not os.path.isdir(args.save_fields):
         raise ValueError(f"--save-fields {args.save_fields} exists and is not a directory")
-    return energy(args.x, args.nu, args.level, args.save_fields)
+    return energy(args.x, args.nu, args.level, args.save_fields,
+                  comm=getattr(args, "comm", None) or MPI.COMM_WORLD)  # a sweep passes COMM_SELF
