@@ -15,17 +15,20 @@ def configure(parser):
     parser.add_argument("--M", type=float, required=True,
                         help="modulus number 3 mu r_i / (2 pi Gamma)")
     parser.add_argument("--V-max", type=float, default=1e3, help="final volume / r_i^3 (default 1e3)")
-    parser.add_argument("--sigma-max", type=float, default=DEFAULT_SIGMA_MAX,
-                        help=f"interface strength / mu (default {DEFAULT_SIGMA_MAX})")
+    parser.add_argument("--sigma-max", type=float, default=None,
+                        help=f"interface strength / mu (default max({DEFAULT_SIGMA_MAX:g}, sqrt(10/M)): "
+                             "the cohesive length of M = 10 at strength mu, held for M < 10)")
     parser.add_argument("--nu", type=float, default=0.5, help="Poisson ratio (default 0.5)")
     parser.add_argument("--level", type=int, default=DEFAULT_LEVEL,
                         help=f"mesh level: base cells min(0.08, l_c/2.5) / 2^level (default {DEFAULT_LEVEL})")
     parser.add_argument("--opened", choices=OPENED, default="damage",
                         help="where the pressure acts on the interface (default damage)")
-    parser.add_argument("--pressure", choices=("continuous", "dg0", "dg1"), default="continuous",
-                        help="pressure space: continuous (Taylor-Hood, default), dg0 or dg1")
+    parser.add_argument("--pressure", choices=("continuous", "dg0", "dg1"), default=None,
+                        help="pressure space: continuous (Taylor-Hood), dg0 or dg1 (default dg0 where "
+                             "the energy model cavitates beyond V = 50, i.e. M < ~0.06, else continuous)")
     parser.add_argument("--h-min", type=float, default=None,
-                        help="base cell size / r_i, overriding --level (paths on which nothing breaks)")
+                        help="base cell size / r_i, overriding --level (paths on which nothing breaks); "
+                             "the values chosen for unset options are in the JSON under \"defaults\"")
     parser.add_argument("--grading", type=float, default=DEFAULT_GRADING,
                         help="growth of the gel's cell size per unit distance from the fine base, "
                              f"in (0, 1] (default {DEFAULT_GRADING})")

@@ -34,9 +34,17 @@ from meshes.interface import AXIS, DEFECT, INTERFACE, interface_msh
 # The law's names used by callers of this module (fracture_energy, OPENED) stay importable here.
 __all__ = ["OPENED", "fracture_energy", "cohesive_length", "critical_opening", "CubicLaw",
            "CohesiveBlister", "Sample", "volume_path", "trajectory", "default_fine_radius",
-           "Delamination", "delaminate"]
+           "default_settings", "Delamination", "delaminate"]
 
-DEFAULT_SIGMA_MAX = 1.0  # units of mu
+DEFAULT_SIGMA_MAX = 1.0  # units of mu; the strength for M >= SIGMA_REFERENCE_M (default_settings)
+# Below this M the default strength grows as sqrt(SIGMA_REFERENCE_M / M), which holds the cohesive
+# length l_c = E* Gamma / sigma_max^2 at its value for M = 10, sigma_max = mu (0.19 r_i at nu = 1/2),
+# the path whose accuracy docs/cohesive.md measures (default_settings).
+SIGMA_REFERENCE_M = 10.0
+# Taylor-Hood stops Newton at the defect edge under large bulbs (cavitation beyond V ~ 50;
+# docs/cohesive.md): where the energy model's onset V* lies beyond this volume the default pressure
+# space is dg0 (default_settings).
+DG0_ONSET_VOLUME = 50.0
 DEFAULT_LEVEL = 0
 # Base cell size at level 0: min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH), halved per level.
 # Measured (M = 10, sigma_max = mu, to V = 1e3; docs/benchmarks.md): r_b of l_c / 2.5 differs from
@@ -70,8 +78,8 @@ class CohesiveBlister(Blister):
     ----------
     M : float
         Modulus number 3 mu r_i / (2 pi Gamma).
-    sigma_max : float
-        Interface strength in units of mu.
+    sigma_max : float, optional
+        Interface strength in units of mu; default from M (:func:`default_settings`).
     r_fine : float
         End of the fine part of the base mesh (units of r_i); choose above the largest r_b expected.
     level : int
@@ -86,8 +94,9 @@ class CohesiveBlister(Blister):
         Multiplier of Gamma as a function of r (numpy array in, array out), for random toughness.
     R_out_factor : float
         The gel is truncated at R_out = R_out_factor * r_fine.
-    pressure : {"continuous", "dg0", "dg1"}
-        Pressure space of :class:`Blister` (Taylor-Hood by default).
+    pressure : {"continuous", "dg0", "dg1"}, optional
+        Pressure space of :class:`Blister`; default from M (:func:`default_settings`: Taylor-Hood,
+        dg0 where the path cavitates beyond V = 50).
     h_min : float, optional
         Base cell size, overriding the level rule (for a path on which nothing breaks, where the
         process zone need not be resolved).
@@ -109,11 +118,13 @@ class CohesiveBlister(Blister):
     #: Steps (in ln V) down to which a step that opens such a gap is refined before it counts as a jump.
     jump_min_step = 0.01
 
-    def __init__(self, M, sigma_max=DEFAULT_SIGMA_MAX, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
+    def __init__(self, M, sigma_max=None, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
                  opened="damage", beta=1.0, toughness=None,
-                 R_out_factor=50.0, pressure="continuous", h_min=None, grading=DEFAULT_GRADING,
+                 R_out_factor=50.0, pressure=None, h_min=None, grading=DEFAULT_GRADING,
                  factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD):
         self.M = validate.positive("M", M)
+        chosen = default_settings(M, sigma_max=sigma_max, pressure=pressure)
+        sigma_max, pressure = chosen["sigma_max"], chosen["pressure"]
         self.law = CubicLaw(fracture_energy(M), validate.positive("sigma_max", sigma_max), beta)
         self.opened = validate.choice("opened", opened, OPENED)
         self.r_fine = float(r_fine)
@@ -129,6 +140,7 @@ class CohesiveBlister(Blister):
         if self.grading > 1.0:
             raise ValueError(f"grading must lie in (0, 1], got {grading!r}")
         self._toughness = toughness
+        self.pressure_space = pressure
         super().__init__(level=level, R_out=R_out_factor * self.r_fine, nu=nu, pressure=pressure,
                          factorization=factorization, comm=comm)
         self._forms["interface"] = dolfinx.fem.form(self._interface_energy)
@@ -489,6 +501,42 @@ def _step_over(problem, V_from, V_end, factors=STEP_OVER_FACTORS):
                            f"by {factors} failed", step=None)
 
 
+def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT_LEVEL, nu=0.5):
+    """The settings of a path at modulus number M: each one given (not None) is kept, each one left
+    None is chosen from M so that every regime of eq. (14) runs. A dict with the keys sigma_max,
+    pressure, h_min (h_min None: the level rule of :class:`CohesiveBlister`, whose value is returned
+    when sigma_max is known) and ``defaulted``, the names chosen here.
+
+    * sigma_max = max(mu, sqrt(10 / M) mu): for M >= 10 the strength mu of the measured M = 10 path;
+      below, the strength that holds the cohesive length l_c = E* Gamma / sigma_max^2 at that path's
+      0.19 r_i (Gamma ~ 1/M). A small M is a tough interface under a soft gel: the cavity pressure
+      reaches the plateau 5/2 mu and beyond (3.4 mu at V = 1e3) long before the energy model's onset
+      V*, so an interface of strength mu would fail by strength (and its l_c = 191 r_i at M = 0.01
+      would be no crack at all) where the model says it holds. At M = 0.01 the default is 31.6 mu,
+      ten times that pressure, and the base cells stay l_c / 2.5 = 0.076 r_i at level 0.
+    * pressure = dg0 where the energy model's onset V* (continuum.model.growth.onset_volume) lies
+      beyond V = 50 (M below about 0.06): the bulb then grows past the size at which Taylor-Hood stops
+      Newton at the defect edge. Otherwise Taylor-Hood ("continuous").
+    """
+    from continuum.model.growth import onset_volume
+
+    M = validate.positive("M", M)
+    defaulted = []
+    if sigma_max is None:
+        sigma_max = max(DEFAULT_SIGMA_MAX, DEFAULT_SIGMA_MAX * math.sqrt(SIGMA_REFERENCE_M / M))
+        defaulted.append("sigma_max")
+    sigma_max = validate.positive("sigma_max", sigma_max)
+    if pressure is None:
+        pressure = "dg0" if onset_volume(M) > DG0_ONSET_VOLUME else "continuous"
+        defaulted.append("pressure")
+    if h_min is None:
+        level = validate.integer("level", level, minimum=0)
+        l_c = cohesive_length(fracture_energy(M), sigma_max, 0.5 if nu == 0.5 else nu)
+        h_min = min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH) / 2.0**level
+        defaulted.append("h_min")
+    return {"sigma_max": sigma_max, "pressure": pressure, "h_min": h_min, "defaulted": defaulted}
+
+
 def default_fine_radius(M, V_max, sigma_max, nu=0.5):
     """A bound on the front's reach: 1.25 r_b of the energy model at V_max plus room for the process
     zone (2 l_c, at most r_b) and 0.5 r_i."""
@@ -523,6 +571,9 @@ class Delamination:
     mpi_ranks: int
     cpu_seconds: float = 0.0
     jumps: list = dataclasses.field(default_factory=list)
+    pressure: str = "continuous"
+    #: The settings left unset by the caller and the values default_settings chose for them.
+    defaults: dict = dataclasses.field(default_factory=dict)
 
     @property
     def onset_bracket(self):
@@ -558,7 +609,8 @@ class Delamination:
         errors = [s.energy_balance_error for s in self.samples if s.work > 0]
         return {
             "M": self.M, "sigma_max": self.sigma_max, "nu": self.nu, "level": self.level,
-            "opened": self.opened, "V": last.V, "r_b": last.r_b, "process_zone": last.process_zone,
+            "opened": self.opened, "pressure": self.pressure, "defaults": dict(self.defaults),
+            "V": last.V, "r_b": last.r_b, "process_zone": last.process_zone,
             "p": last.p, "U_e": last.U_e, "dissipated": last.dissipated, "h": last.h,
             "theta_deg": last.theta_deg, "V_star": self.V_star,
             "V_star_bracket": self.onset_bracket,
@@ -590,9 +642,9 @@ class Delamination:
         write_csv_atomic(path, header, names, rows)
 
 
-def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVEL, opened="damage",
+def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="damage",
                V_start=1e-2, per_decade=8, r_fine=None, toughness=None, max_step_ratio=1.25,
-               pressure="continuous", h_min=None, grading=DEFAULT_GRADING,
+               pressure=None, h_min=None, grading=DEFAULT_GRADING,
                factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD,
                progress=None, problem_out=None):
     """Grow the biofilm from V_start to V_max on the cohesive interface; a :class:`Delamination`.
@@ -603,9 +655,10 @@ def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVE
         Modulus number 3 mu r_i / (2 pi Gamma) (> 0).
     V_max : float
         Final volume in units of r_i^3.
-    sigma_max : float
-        Interface strength in units of mu.
-    nu, level, opened, toughness, pressure, h_min, grading, factorization
+    sigma_max, pressure, h_min : optional
+        Interface strength (units of mu), pressure space, base cell size; each one left None is
+        chosen from M by :func:`default_settings` (recorded in :attr:`Delamination.defaults`).
+    nu, level, opened, toughness, grading, factorization
         See :class:`CohesiveBlister`.
     V_start, per_decade : float, int
         First output volume and output volumes per decade.
@@ -619,7 +672,9 @@ def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVE
         If given, the :class:`CohesiveBlister` is appended to it (for field output).
     """
     M = validate.positive("M", M)
-    sigma_max = validate.positive("sigma_max", sigma_max)
+    chosen = default_settings(M, sigma_max, pressure, h_min, level, nu)
+    sigma_max, pressure = chosen["sigma_max"], chosen["pressure"]
+    defaults = {name: chosen[name] for name in chosen["defaulted"]}
     V_max = validate.positive("V_max", V_max)
     if not 1.0 < max_step_ratio <= 4.0:
         raise ValueError(f"max_step_ratio must lie in (1, 4], got {max_step_ratio!r}")
@@ -636,7 +691,8 @@ def delaminate(M, V_max, sigma_max=DEFAULT_SIGMA_MAX, nu=0.5, level=DEFAULT_LEVE
                           grading=problem.grading,
                           cohesive_length=problem.cohesive_length, dofs=problem.dofs,
                           samples=samples, seconds=time.perf_counter() - t0, mpi_ranks=comm.size,
-                          cpu_seconds=time.process_time() - cpu0, jumps=list(problem.jumps))
+                          cpu_seconds=time.process_time() - cpu0, jumps=list(problem.jumps),
+                          pressure=problem.pressure_space, defaults=defaults)
     if problem_out is not None:
         problem_out.append(problem)
     return result

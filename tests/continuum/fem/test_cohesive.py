@@ -6,7 +6,8 @@ import os
 
 import pytest
 
-from continuum.fem.cohesive import CohesiveBlister, delaminate, fracture_energy, trajectory, volume_path
+from continuum.fem.cohesive import (CohesiveBlister, cohesive_length, default_settings, delaminate,
+                                    fracture_energy, trajectory, volume_path)
 from continuum.model.energy_function import load_default
 
 
@@ -118,6 +119,68 @@ def test_small_M_cavitates_like_the_clamped_blister():
     assert all(s.r_b == 1.0 for s in samples)
     h_clamped = float(load_default().h(4.0))
     assert samples[-1].h == pytest.approx(h_clamped, rel=0.03)
+
+
+def test_default_settings_follow_the_regime_of_M():
+    # Large M (delamination soon after V = 0.4): the measured defaults (strength mu, Taylor-Hood,
+    # level rule) unchanged.
+    for M in (10.0, 100.0):
+        d = default_settings(M)
+        assert (d["sigma_max"], d["pressure"]) == (1.0, "continuous")
+        assert d["h_min"] == pytest.approx(min(0.08, cohesive_length(fracture_energy(M), 1.0) / 2.5))
+    ref = default_settings(10.0)
+    l_ref = cohesive_length(fracture_energy(10.0), ref["sigma_max"])
+    # Small M (cavitation: the energy model's onset is V* = 1.8e3 at M = 0.01): an interface far
+    # stronger than the cavity pressure the bulb reaches (plateau 5/2 mu, 3.4 mu at V = 1e3), with
+    # the cohesive length and the base cells of the M = 10 path, and the dg0 pressure for the long
+    # cavitation path.
+    small = default_settings(0.01)
+    assert small["sigma_max"] > 5 * 3.4
+    assert cohesive_length(fracture_energy(0.01), small["sigma_max"]) == pytest.approx(l_ref, rel=1e-12)
+    assert small["h_min"] == pytest.approx(ref["h_min"], rel=1e-12)
+    assert small["pressure"] == "dg0"
+    assert sorted(small["defaulted"]) == ["h_min", "pressure", "sigma_max"]
+    # Intermediate M: stronger than mu, but Taylor-Hood (onset V* = 24 at M = 0.1, short bulbs).
+    assert default_settings(0.1)["pressure"] == "continuous"
+    assert 1.0 < default_settings(1.0)["sigma_max"] < default_settings(0.1)["sigma_max"]
+    # Whatever the caller sets is kept.
+    mine = default_settings(0.01, sigma_max=300.0, pressure="continuous", h_min=0.04)
+    assert mine == {"sigma_max": 300.0, "pressure": "continuous", "h_min": 0.04, "defaulted": []}
+
+
+def test_cli_small_M_cavitates_with_the_defaults(run_cli, tmp_path):
+    # M = 0.01 with nothing but the defaults: with the old ones (sigma_max = mu, Taylor-Hood) Newton
+    # stopped at V ~ 20 (dg0: V ~ 1.1). The front must stay pinned at the defect edge (cavitation,
+    # eq. (14) at small M) while the bulb grows past a hemisphere at the cavity's pressure plateau.
+    code, out, err = run_cli("delaminate", "--M", "0.01", "--V-max", "30", "--per-decade", "4",
+                             "--json", cwd=tmp_path)
+    assert code == 0, err
+    summary = json.loads(out)
+    assert set(summary["defaults"]) == {"sigma_max", "pressure", "h_min"}
+    assert summary["pressure"] == "dg0" and summary["sigma_max"] == summary["defaults"]["sigma_max"]
+    assert summary["r_b"] == 1.0 and summary["V_star"] is None
+    assert summary["theta_deg"] > 120.0
+    assert 2.5 < summary["p"] < 3.4
+    assert summary["max_energy_balance_error"] < 1e-3
+    assert summary["jumps_stepped_over"] == []
+
+
+def test_cli_explicit_settings_override_the_defaults(run_cli, tmp_path):
+    code, out, err = run_cli("delaminate", "--M", "0.01", "--V-max", "0.05", "--per-decade", "2",
+                             "--sigma-max", "50", "--pressure", "continuous", "--h-min", "0.1",
+                             "--json", cwd=tmp_path)
+    assert code == 0, err
+    summary = json.loads(out)
+    assert summary["defaults"] == {}
+    assert (summary["sigma_max"], summary["pressure"], summary["h_min"]) == (50.0, "continuous", 0.1)
+    code, out, err = run_cli("delaminate", "--M", "0.01", "--V-max", "0.05", "--per-decade", "2",
+                             "--sigma-max", "50", "--json", cwd=tmp_path)
+    assert code == 0, err
+    summary = json.loads(out)
+    assert set(summary["defaults"]) == {"pressure", "h_min"} and summary["sigma_max"] == 50.0
+    assert summary["pressure"] == "dg0"
+    # l_c = 4 Gamma / 50^2 at M = 0.01 is 0.076 r_i: the level rule puts l_c / 2.5 per cell
+    assert summary["h_min"] == pytest.approx(4 * fracture_energy(0.01) / 50.0**2 / 2.5, rel=1e-9)
 
 
 def test_bad_inputs_raise():
