@@ -20,16 +20,22 @@ their full rate. Every cell at the corner is split by the diagonal through the c
 """
 
 import math
+import numbers
 
 import numpy as np
 
 from meshes._gmsh import session
 from meshes.cache import cached_msh
 
-__all__ = ["blister_msh", "square_R_out", "oblate_map", "cells_along", "describe"]
+__all__ = ["blister_msh", "square_R_out", "oblate_map", "cells_along", "cell_count", "check_size",
+           "describe", "MAX_CELLS"]
 
 DELAMINATED, BONDED, AXIS, FAR = 1, 2, 3, 4
 TAGS = {"delaminated": DELAMINATED, "bonded": BONDED, "axis": AXIS, "far": FAR}
+#: Largest mesh blister_msh builds. gmsh numbers nodes and cells with C ints and the nodes are mapped
+#: one by one in Python; 2^20 cells (level 6 of the default 4-cell family at R_out = 50 has 384000,
+#: level 7 1.5 million) keeps a mesh within seconds and a few hundred MB, far below the int limit.
+MAX_CELLS = 2**20
 
 
 def blister_msh(level=0, R_out=50.0, cells_per_quarter=8, order=2, directory=None, xi_cells=None):
@@ -58,23 +64,54 @@ def blister_msh(level=0, R_out=50.0, cells_per_quarter=8, order=2, directory=Non
         family are then similar near the tip (clean extrapolation in the cell size), and meshes with
         different ``m`` coincide cell for cell where they overlap (clean truncation studies).
     """
-    if not R_out > 2.0:
-        raise ValueError(f"R_out must be > 2 (in units of r_b), got {R_out!r}")
-    if int(level) < 0 or int(level) != level:
-        raise ValueError(f"level must be an integer >= 0, got {level!r}")
-    if int(cells_per_quarter) < 2:
-        raise ValueError(f"cells_per_quarter must be >= 2, got {cells_per_quarter!r}")
+    check_size(level, R_out, cells_per_quarter, xi_cells)
     if int(order) not in (1, 2):
         raise ValueError(f"order must be 1 or 2, got {order!r}")
     params = dict(level=int(level), R_out=float(R_out), n=int(cells_per_quarter) * 2 ** int(level),
                   order=int(order))
     if xi_cells is not None:
-        if int(xi_cells) < 2 or int(xi_cells) != xi_cells:
-            raise ValueError(f"xi_cells must be an integer >= 2, got {xi_cells!r}")
         params["n_xi"] = int(xi_cells) * 2 ** int(level)  # absent by default: old cache keys stay valid
     return cached_msh("blister", params,
                       lambda path: _build(path, params["R_out"], params["n"], params["order"],
                                           params.get("n_xi")), directory)
+
+
+def cell_count(level, R_out, cells_per_quarter, xi_cells=None):
+    """Number of triangles of :func:`blister_msh` with these parameters, computed without meshing.
+
+    Exact while the cells along eta are at most :data:`MAX_CELLS`; beyond, a lower bound (4 times
+    that number), enough to refuse the mesh.
+    """
+    n = int(cells_per_quarter) * 2 ** int(level)
+    if n > MAX_CELLS:
+        return 4 * n
+    n_xi = int(xi_cells) * 2 ** int(level) if xi_cells is not None else cells_along(R_out, n)
+    return 2 * n * n_xi
+
+
+def check_size(level, R_out, cells_per_quarter, xi_cells=None, max_cells=MAX_CELLS, name="level"):
+    """Check the mesh parameters and that the mesh has at most ``max_cells`` cells (ValueError).
+
+    ``name`` is how the error calls the refinement level (``--level`` on the command line).
+    """
+    if isinstance(R_out, bool) or not isinstance(R_out, numbers.Real) or not math.isfinite(R_out) \
+            or not R_out > 2.0:
+        raise ValueError(f"R_out must be a finite number > 2 (in units of r_b), got {R_out!r}")
+    for key, value, low in ((name, level, 0), ("cells_per_quarter", cells_per_quarter, 2),
+                            ("xi_cells", xi_cells, 2)):
+        if key == "xi_cells" and value is None:
+            continue
+        if isinstance(value, bool) or int(value) != value or int(value) < low:
+            raise ValueError(f"{key} must be an integer >= {low}, got {value!r}")
+    cells = cell_count(level, R_out, cells_per_quarter, xi_cells)
+    if cells > max_cells:
+        largest = max((lv for lv in range(min(int(level), 64)) if
+                       cell_count(lv, R_out, cells_per_quarter, xi_cells) <= max_cells), default=None)
+        hint = f"; the largest level here is {largest}" if largest is not None else ""
+        raise ValueError(f"{name} {level} with {cells_per_quarter} cells a quarter at level 0 "
+                         f"(R_out = {R_out:g}) gives {cells:.3g} cells, more than the {max_cells} "
+                         f"allowed{hint}")
+    return cells
 
 
 def square_R_out(m):
