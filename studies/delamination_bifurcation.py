@@ -3,7 +3,8 @@
     python -m studies.delamination_bifurcation [--out-dir DIR] [--quick] [--M M ...] [--A A]
         [--ell L] [--sigma-max S] [--V-max V] [--realisations N] [--random-M M] [--spread S]
         [--random-ell L] [--per-decade N] [--path-budget SECONDS]
-    mpirun -n 2 python -m studies.delamination_bifurcation ...   (paths spread over the ranks)
+    mpirun -n 3 python -m mpi4py.futures -m studies.delamination_bifurcation ...
+                                                     (paths spread over 2 workers, docs/sweeps.md)
 
 The energy model predicts a smooth passage from dome (cavitation) to lens (delamination) as M or V
 grows. Its authors name two possible causes of a bifurcation that the model lacks; both are tested
@@ -42,13 +43,14 @@ Code. :class:`continuum.fem.cohesive.CohesiveBlister` with ``toughness=`` builds
 :func:`continuum.fem.cohesive.trajectory` walks the volume path with snap-through crossing
 (``snaps=``), and :func:`run` here stops a path past its wall-time budget. The energy balance
 |W - released - U_e - interface| / W of every output volume is reported per path. Realisations and
-sweep points are spread over MPI ranks (one trajectory per rank at a time; serially all run
-in-process). ``--quick``: M = 10 only, two realisations, to V = 3 with 4 volumes a decade (about
+sweep points are the points of a :func:`biofilm.sweep.run_sweep` sweep: one record per path under
+``--out-dir``/paths/ (a rerun reuses the finished paths and reruns the failed ones), spread over the
+workers of ``python -m mpi4py.futures`` as they free up, each on its own communicator, or run
+in-process one after another. ``--quick``: M = 10 only, two realisations, to V = 3 with 4 volumes a decade (about
 20 s serially). Writes ``summary.json``, ``initiation.csv``, ``random.csv`` and
 ``delamination_bifurcation.png`` under ``--out-dir``; ``main`` returns the summary on rank 0.
 """
 
-import json
 import math
 import os
 import sys
@@ -58,8 +60,9 @@ import numpy as np
 from mpi4py import MPI
 
 from biofilm.errors import ConvergenceError
+from biofilm.sweep import read_records, run_sweep
 from continuum.fem.cohesive import CohesiveBlister, default_fine_radius, trajectory, volume_path
-from biofilm.files import save_figure, write_csv_atomic
+from biofilm.files import save_figure, write_csv_atomic, write_json_atomic
 from continuum.model.growth import quasi_static_radius
 from studies import option_parser
 
@@ -147,6 +150,29 @@ def bimodality_coefficient(values):
     return (skew**2 + 1.0) / (kurt + 3.0 * (n - 1) ** 2 / ((n - 2) * (n - 3)))
 
 
+def path_task(point):
+    """One path of the study (a sweep point): the record the summary is made of."""
+    kind, M, extra = point["kind"], point["M"], point["extra"]
+    if kind == "initiation":
+        toughness = tough_edge(extra, point["ell"]) if extra != 1.0 else None
+    else:
+        toughness = random_toughness(int(extra), point["spread"], point["random_ell"])
+    samples, snaps, stepped, seconds = run(M, point["sigma_max"], point["V_max"], 0, toughness,
+                                           point["per_decade"], budget=point["path_budget"])
+    rec = {"kind": kind, "M": M, "samples": [s.as_dict() for s in samples], "snaps": snaps,
+           "snap_throughs": snap_throughs(snaps), "stepped_jumps": stepped,
+           "max_energy_balance_error": max(s.energy_balance_error for s in samples),
+           "seconds": seconds, "jumps": jumps(samples),
+           "theta_final": samples[-1].theta_deg, "r_b_final": samples[-1].r_b,
+           "V_final": samples[-1].V}
+    rec["A" if kind == "initiation" else "seed"] = extra
+    print(f"[rank {MPI.COMM_WORLD.rank}] {kind} M={M:g} {extra}: r_b={rec['r_b_final']:.4g} "
+          f"theta={rec['theta_final']:.3g} deg at V={rec['V_final']:.4g}, "
+          f"{len(snaps)} crossing(s), {len(rec['snap_throughs'])} snap-through(s), "
+          f"{len(stepped)} jump(s) stepped over, {seconds:.0f} s", file=sys.stderr, flush=True)
+    return rec
+
+
 def figure(initiation, random_runs, path):
     import matplotlib
 
@@ -197,39 +223,26 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.quick:
         args.M, args.V_max, args.realisations, args.per_decade = [10.0], 3.0, 2, 4
-    comm = MPI.COMM_WORLD
     t0 = time.perf_counter()
     tasks = [("initiation", M, args.A) for M in args.M] + [("initiation", M, 1.0) for M in args.M]
     tasks += [("random", args.random_M, seed) for seed in range(args.realisations)]
-    mine = []
-    for kind, M, extra in tasks[comm.rank::comm.size]:
-        if kind == "initiation":
-            toughness = tough_edge(extra, args.ell) if extra != 1.0 else None
-        else:
-            toughness = random_toughness(extra, args.spread, args.random_ell)
-        samples, snaps, stepped, seconds = run(M, args.sigma_max, args.V_max, 0, toughness, args.per_decade,
-                                      budget=args.path_budget)
-        rec = {"kind": kind, "M": M, "samples": [s.as_dict() for s in samples], "snaps": snaps,
-               "snap_throughs": snap_throughs(snaps), "stepped_jumps": stepped,
-               "max_energy_balance_error": max(s.energy_balance_error for s in samples),
-               "seconds": seconds, "jumps": jumps(samples),
-               "theta_final": samples[-1].theta_deg, "r_b_final": samples[-1].r_b,
-               "V_final": samples[-1].V}
-        rec["A" if kind == "initiation" else "seed"] = extra
-        mine.append(rec)
-        print(f"[rank {comm.rank}] {kind} M={M:g} {extra}: r_b={rec['r_b_final']:.4g} "
-              f"theta={rec['theta_final']:.3g} deg at V={rec['V_final']:.4g}, "
-              f"{len(snaps)} crossing(s), {len(rec['snap_throughs'])} snap-through(s), "
-              f"{len(stepped)} jump(s) stepped over, {seconds:.0f} s", file=sys.stderr, flush=True)
-    gathered = comm.gather(mine, root=0)
-    if comm.rank != 0:
-        return None
-    records = [r for part in gathered for r in part]
+    shared = {"sigma_max": args.sigma_max, "V_max": args.V_max, "per_decade": args.per_decade,
+              "path_budget": args.path_budget, "ell": args.ell, "spread": args.spread,
+              "random_ell": args.random_ell}
+    points = [{"kind": kind, "M": M, "extra": extra, **shared} for kind, M, extra in tasks]
+    paths_dir = os.path.join(args.out_dir, "paths")
+    swept = run_sweep(points, path_task, paths_dir, retry_failed=True,
+                      progress=sys.stderr.isatty(), label="delamination_bifurcation")
+    if swept["failed"]:
+        raise RuntimeError(f"{swept['failed']} path(s) failed (records under {paths_dir}): "
+                           + "; ".join(f["error"] for f in swept["failed_points"]))
+    found = read_records(paths_dir, points)
+    records = [found[i]["result"] for i in range(len(points))]
     initiation = sorted((r for r in records if r["kind"] == "initiation"), key=lambda r: (r["A"], r["M"]))
     random_runs = sorted((r for r in records if r["kind"] == "random"), key=lambda r: r["seed"])
     thetas = [r["theta_final"] for r in random_runs]
     summary = {
-        "seconds": time.perf_counter() - t0, "mpi_ranks": comm.size, "sigma_max": args.sigma_max,
+        "seconds": time.perf_counter() - t0, "mpi_ranks": swept["workers"], "sigma_max": args.sigma_max,
         "V_max": args.V_max,
         "initiation": [{"M": r["M"], "A": r["A"], "snaps": r["snaps"], "jumps": r["jumps"],
                         "snap_throughs": r["snap_throughs"], "stepped_jumps": r["stepped_jumps"],
@@ -264,10 +277,7 @@ def main(argv=None):
                      [[r["seed"], r["theta_final"], r["r_b_final"], len(r["snaps"])]
                       for r in random_runs])
     figure(initiation, random_runs, os.path.join(args.out_dir, "delamination_bifurcation.png"))
-    tmp = os.path.join(args.out_dir, ".summary.json.tmp")
-    with open(tmp, "w") as fh:
-        json.dump(summary, fh, indent=1)
-    os.replace(tmp, os.path.join(args.out_dir, "summary.json"))
+    write_json_atomic(os.path.join(args.out_dir, "summary.json"), summary, indent=1)
     for r in summary["initiation"]:
         print(f"M={r['M']:g} A={r['A']:g}: crossings {len(r['snaps'])}, snap-throughs "
               f"{len(r['snap_throughs'])}, jumps {len(r['jumps'])}, stepped over "
