@@ -20,8 +20,11 @@
 Every study takes the same options: ``--out-dir DIR`` (default ``out/studies`` or
 ``out/studies/<name>``), ``--quick`` (a small, fast version of the same computation, what the tests
 run) and ``--help``; ``main(argv=None)`` runs it in-process and returns a dict of its headline
-numbers. The two finite-element studies spread their paths over MPI ranks when started under
-``mpirun`` and run serially otherwise. Only public names of the packages are used.
+numbers. The studies that run many independent paths (the two finite-element studies and
+``agents_vs_continuum``) make them the points of a :func:`biofilm.sweep.run_sweep` sweep: a record
+per path under their output folder (a rerun reuses the finished ones), spread over the workers when
+started as ``mpirun -n N python -m mpi4py.futures -m studies.<name>`` and run one after another
+otherwise (docs/sweeps.md). Only public names of the packages are used.
 """
 
 import argparse

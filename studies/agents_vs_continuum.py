@@ -20,22 +20,26 @@ The soft gel is 0.5 % agarose and the stiff one 2 % (mu from the agarose law), w
 
 Outputs in ``--out-dir`` (default ``out/studies/agents_vs_continuum``): ``agents_vs_continuum.png`` (r_b(V) and theta(V), both gels, both models),
 ``agents_vs_continuum.csv`` (every compared point) and ``agents_vs_continuum.json`` (mapping,
-final values, the differences and whether the stiff gel is flatter in each model). ``--quick``
+final values, the differences and whether the stiff gel is flatter in each model); the two colonies
+are the points of a :func:`biofilm.sweep.run_sweep` sweep, a record each under ``colonies/`` (a rerun
+reuses them; two at once under ``mpirun -n 3 python -m mpi4py.futures -m
+studies.agents_vs_continuum``, each with its share of the cores as threads). ``--quick``
 grows only 3 generations (seconds; used by the tests). ``main`` returns the JSON's dict. Only
 public APIs are used.
 """
 
-import csv
-import json
 import math
 import os
-import tempfile
+import sys
 import time
 
 import numpy as np
 
 from agents.params import N_PER_M, PA_S_PER_M, AgentParams
 from agents.simulation import Simulation
+from agents.threads import set_threads
+from biofilm.files import save_figure, write_csv_atomic, write_json_atomic
+from biofilm.sweep import read_records, run_sweep, threads_per_task
 from continuum.model import growth
 from continuum.model.energy_function import load_default
 from continuum.model.parameters import agarose_modulus, friction_number, modulus_number
@@ -97,19 +101,44 @@ def continuum_at(H, M, V_tilde, ef):
     return r_b, theta, traj.summary(), traj
 
 
+def colony_task(point):
+    """One gel's colony (a sweep point): its time series as lists, the run's summary, wall seconds.
+    The thread count is the task's share of the cores (:func:`biofilm.sweep.threads_per_task`)."""
+    set_threads(threads_per_task())
+    params = AgentParams(gel_E=gel_youngs_modulus(agarose_modulus(point["agarose_percent"]))).validate()
+    t0 = time.perf_counter()
+    cols, summary = run_agents(params, point["generations"], point["seed"], out=point["out"])
+    return {"cols": {k: v.tolist() for k, v in cols.items()}, "summary": summary,
+            "wall": time.perf_counter() - t0}
+
+
+def _array(values):
+    return np.array([math.nan if v is None else v for v in values], dtype=float)
+
+
 def compare(generations, seed, out, progress=print):
     """Run both gels through both models; write the figure, CSV and JSON; return the result dict."""
     ef = load_default()
     result = {"generations": generations, "seed": seed, "gels": {}}
     series = {}
-    for name, percent in GELS.items():
+    # the two colonies are the points of a sweep (a record each under OUT/colonies/, reused by a
+    # rerun; in parallel under python -m mpi4py.futures), the continuum side runs here
+    points = [{"gel": name, "agarose_percent": percent, "generations": generations, "seed": seed,
+               "out": os.path.join(out, f"agents_{name}")} for name, percent in GELS.items()]
+    colonies = os.path.join(out, "colonies")
+    swept = run_sweep(points, colony_task, colonies, retry_failed=True,
+                      progress=sys.stderr.isatty(), label="agents_vs_continuum")
+    if swept["failed"]:
+        raise RuntimeError(f"{swept['failed']} colony run(s) failed (records under {colonies}): "
+                           + "; ".join(f["error"] for f in swept["failed_points"]))
+    found = read_records(colonies, points)
+    for i, (name, percent) in enumerate(GELS.items()):
         mu = agarose_modulus(percent)
         params = AgentParams(gel_E=gel_youngs_modulus(mu)).validate()
         groups = dimensionless_groups(params)
-        t0 = time.perf_counter()
-        cols, summary = run_agents(params, generations, seed,
-                                   out=os.path.join(out, f"agents_{name}"))
-        wall = time.perf_counter() - t0
+        run = found[i]["result"]
+        cols = {k: _array(v) for k, v in run["cols"].items()}
+        summary, wall = run["summary"], run["wall"]
         r_i = params.r_i
         # compare where the colony has a contact line: from 4 cells on (a single cell has no dome)
         keep = (cols["N"] >= 4) & (cols["r_b_um"] > 0) & (cols["volume_um3"] > 0)
@@ -164,33 +193,17 @@ def compare(generations, seed, out, progress=print):
     return result
 
 
-def _atomic(path, write):
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=folder)
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            write(fh)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def _write_csv(path, series):
-    def write(fh):
-        w = csv.writer(fh)
-        w.writerow(["gel", "cells", "V_over_ri3", "r_b_agents_over_ri", "r_b_continuum_over_ri",
-                    "theta_agents_deg", "theta_continuum_deg", "debonded_radius_agents_over_ri"])
-        for name, s in series.items():
-            for i in range(len(s["V"])):
-                w.writerow([name, int(s["N"][i])] + [repr(float(s[k][i])) for k in
-                           ("V", "rb_agent", "rb_cont", "th_agent", "th_cont", "debonded")])
-    _atomic(path, write)
+    names = ["gel", "cells", "V_over_ri3", "r_b_agents_over_ri", "r_b_continuum_over_ri",
+             "theta_agents_deg", "theta_continuum_deg", "debonded_radius_agents_over_ri"]
+    rows = [[name, int(s["N"][i])] + [float(s[k][i]) for k in
+            ("V", "rb_agent", "rb_cont", "th_agent", "th_cont", "debonded")]
+            for name, s in series.items() for i in range(len(s["V"]))]
+    write_csv_atomic(path, [], names, rows)
 
 
 def _write_json(path, result):
-    _atomic(path, lambda fh: json.dump(result, fh, indent=1))
+    write_json_atomic(path, result, indent=1)
 
 
 def _figure(path, series, result):
@@ -221,16 +234,10 @@ def _figure(path, series, result):
     fig.suptitle(f"agents ({result['generations']} generations, seed {result['seed']}) "
                  "against the energy model eq. (14)", fontsize=9)
     fig.tight_layout()
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".png", dir=folder)
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=130)
-        os.replace(tmp, path)
+        save_figure(fig, path, dpi=130)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def main(argv=None):

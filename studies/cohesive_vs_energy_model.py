@@ -2,7 +2,8 @@
 
     python -m studies.cohesive_vs_energy_model [--out-dir DIR] [--quick] [--sigmas S ...]
                                                [--V-max V] [--per-decade N] [--regimes]
-    mpirun -n 2 python -m studies.cohesive_vs_energy_model ...   (paths spread over the ranks)
+    mpirun -n 3 python -m mpi4py.futures -m studies.cohesive_vs_energy_model ...
+                                                     (paths spread over 2 workers, docs/sweeps.md)
 
 For H = 0 the energy model grows the biofilm quasi-statically along the Griffith balance eq. (15),
 M F(V / r_b^3) r_b = 1 with the shipped f table. The cohesive-zone model has no such balance: r_b is
@@ -28,8 +29,9 @@ Code. :func:`continuum.fem.cohesive.delaminate` builds that Lagrangian in UFL on
 mesh (P2 displacement and a P1 or P0 pressure), solves each volume step with the bordered Newton
 method of :class:`continuum.fem.blister.Blister` (one MUMPS factorisation, two solves) and updates
 kappa after every converged step; :func:`continuum.model.growth.quasi_static_radius` gives the
-energy model's r_b at the same V. Cases (one trajectory per MPI rank at a time, all in-process when
-run serially):
+energy model's r_b at the same V. Cases (the points of a :func:`biofilm.sweep.run_sweep` sweep, a
+record each under ``--out-dir``/cases/, reused by a rerun; one trajectory per worker of
+``python -m mpi4py.futures`` at a time, on its own communicator, all in-process when run serially):
 
 * M = 10 (delamination) for several sigma_max / mu up to V = V_max, level 0, plus the middle
   sigma_max at level 1 (mesh convergence);
@@ -42,15 +44,16 @@ Writes ``summary.json``, ``trajectories.csv`` and ``cohesive_vs_energy_model.png
 relative difference once r_b >= 2, V* / V*(model), the largest energy-balance error) on rank 0.
 """
 
-import json
 import os
+import sys
 import time
 
 import numpy as np
 from mpi4py import MPI
 
 from continuum.fem.cohesive import delaminate
-from biofilm.files import save_figure, write_csv_atomic
+from biofilm.files import save_figure, write_csv_atomic, write_json_atomic
+from biofilm.sweep import read_records, run_sweep
 from continuum.model.growth import quasi_static_radius
 from studies import option_parser
 
@@ -85,6 +88,12 @@ def run_case(name, M, sigma, V_max, level, per_decade):
                         comm=MPI.COMM_SELF)
     rows = [dict(s.as_dict(), r_b_model=quasi_static_radius(s.V, M)) for s in result.samples]
     return {"name": name, "summary": result.summary(), "samples": rows}
+
+
+def case_task(point):
+    """One case of the study (a sweep point): :func:`run_case` on its parameters."""
+    return run_case(point["name"], point["M"], point["sigma"], point["V_max"], point["level"],
+                    point["per_decade"])
 
 
 def compare(record, r_min=2.0):
@@ -150,15 +159,19 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.quick:
         args.sigmas, args.V_max, args.per_decade = [0.7, 1.4], 1.5, 4
-    comm = MPI.COMM_WORLD
     todo = cases(sorted(args.sigmas), args.V_max, args.regimes, mesh_check=not args.quick)
     t0 = time.perf_counter()
-    mine = [run_case(*case, args.per_decade) for case in todo[comm.rank::comm.size]]
-    gathered = comm.gather(mine, root=0)
-    if comm.rank != 0:
-        return None
-    records = sorted((r for part in gathered for r in part), key=lambda r: r["name"])
-    summary = {"seconds": time.perf_counter() - t0, "mpi_ranks": comm.size, "cases": {}}
+    points = [{"name": name, "M": M, "sigma": sigma, "V_max": V_max, "level": level,
+               "per_decade": args.per_decade} for name, M, sigma, V_max, level in todo]
+    cases_dir = os.path.join(args.out_dir, "cases")
+    swept = run_sweep(points, case_task, cases_dir, retry_failed=True,
+                      progress=sys.stderr.isatty(), label="cohesive_vs_energy_model")
+    if swept["failed"]:
+        raise RuntimeError(f"{swept['failed']} case(s) failed (records under {cases_dir}): "
+                           + "; ".join(f["error"] for f in swept["failed_points"]))
+    found = read_records(cases_dir, points)
+    records = sorted((found[i]["result"] for i in range(len(points))), key=lambda r: r["name"])
+    summary = {"seconds": time.perf_counter() - t0, "mpi_ranks": swept["workers"], "cases": {}}
     for rec in records:
         entry = dict(rec["summary"], **compare(rec))
         if rec["summary"]["V"] >= 1e3:
@@ -171,10 +184,7 @@ def main(argv=None):
     write_csv_atomic(os.path.join(args.out_dir, "trajectories.csv"),
                      ["# python -m studies.cohesive_vs_energy_model; units r_i, mu"], names, rows)
     figure(records, os.path.join(args.out_dir, "cohesive_vs_energy_model.png"))
-    tmp = os.path.join(args.out_dir, ".summary.json.tmp")
-    with open(tmp, "w") as fh:
-        json.dump(summary, fh, indent=1)
-    os.replace(tmp, os.path.join(args.out_dir, "summary.json"))
+    write_json_atomic(os.path.join(args.out_dir, "summary.json"), summary, indent=1)
     for name, entry in summary["cases"].items():
         print(f"{name}: r_b={entry['r_b']:.4g} (model {entry['r_b_energy_model']:.4g}), "
               f"max |diff| at r_b>=2: {entry['max_rel_diff_r_b']}, V*/V*_model: "
