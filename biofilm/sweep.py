@@ -44,7 +44,7 @@ from biofilm.errors import SolverError
 from biofilm.files import jsonable, write_csv_atomic, write_json_atomic
 
 __all__ = ["load_spec", "expand_spec", "point_key", "pool_workers", "check_launch", "run_sweep",
-           "run_point", "merge", "read_records", "provenance", "EXIT_BAD_INPUT", "EXIT_SOLVER",
+           "run_point", "merge", "threads_per_task", "read_records", "provenance", "EXIT_BAD_INPUT", "EXIT_SOLVER",
            "EXIT_OTHER", "TIMING_KEYS"]
 
 EXIT_BAD_INPUT, EXIT_SOLVER, EXIT_OTHER = 2, 3, 1
@@ -186,6 +186,11 @@ def pool_workers():
     from mpi4py import MPI
 
     return MPI.COMM_WORLD.Get_size() - 1
+
+
+def threads_per_task():
+    """Threads for one task: the cores shared out over the pool's workers (all of them serially)."""
+    return max(1, (os.cpu_count() or 1) // max(1, pool_workers()))
 
 
 def check_launch():

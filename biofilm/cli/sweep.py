@@ -129,9 +129,7 @@ def run(args):
     for p in points:  # every point is valid before anything runs or is written
         parse_point(command, p, args.out)
     engine.check_launch()
-    workers = max(engine.pool_workers(), 1)
-    threads = max(1, (os.cpu_count() or 1) // workers)
-    task = functools.partial(cli_task, command, args.out, threads)
+    task = functools.partial(cli_task, command, args.out, engine.threads_per_task())
     summary = engine.run_sweep(points, task, args.out, retry_failed=args.retry_failed,
                                task_index=index, progress=not args.no_progress,
                                label=f"sweep {command}",
