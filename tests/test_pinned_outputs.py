@@ -1,8 +1,9 @@
-"""The package's outputs are the ones pinned in tests/data/pinned_outputs.json, bit for bit.
+"""The package's outputs are the ones pinned in tests/data/pinned/<stack>.json, bit for bit.
 
-The file was written by ``tests/data/make_pinned_outputs.py`` before the package was reorganised into
-layers; this test recomputes every entry, so a move, rename or clean-up that changes a single digit of a
-CLI result or of a kernel's force fails here.
+The pins were written by ``tests/data/make_pinned_outputs.py`` (first before the package was reorganised
+into layers); this test recomputes every entry, so a move, rename or clean-up that changes a single digit
+of a CLI result or of a kernel's force fails here. Bits belong to one numerical stack: on a stack with no
+pin of its own the test is skipped, naming the stack.
 """
 
 import importlib.util
@@ -17,6 +18,9 @@ spec = importlib.util.spec_from_file_location("make_pinned_outputs",
 pinned = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(pinned)
 
+if not os.path.exists(pinned.PINNED):
+    pytest.skip(f"no pin for this numerical stack ({pinned.stack_key()}); make one with "
+                "tests/data/make_pinned_outputs.py", allow_module_level=True)
 with open(pinned.PINNED) as fh:
     EXPECTED = json.load(fh)
 

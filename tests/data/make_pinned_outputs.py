@@ -1,9 +1,13 @@
 """Pin the package's outputs so that a refactoring can be shown to change none of them.
 
-``python tests/data/make_pinned_outputs.py`` (with the venv's python) writes ``pinned_outputs.json``
-beside this file: the ``--json`` results of a few CLI calls and the forces and energies of the contact,
-substrate and gel kernels on fixed configurations. ``tests/test_pinned_outputs.py`` recomputes every
-entry and asserts bit-for-bit equality (floats are stored with ``repr`` precision, which round-trips).
+``python tests/data/make_pinned_outputs.py`` (with the venv's python) writes
+``pinned/<stack>.json`` beside this file: the ``--json`` results of a few CLI calls and the forces and
+energies of the contact, substrate and gel kernels on fixed configurations. ``tests/test_pinned_outputs.py``
+recomputes every entry and asserts bit-for-bit equality (floats are stored with ``repr`` precision, which
+round-trips). Bits depend on the numerical stack (numpy, scipy, numba and Python differ between Debian 12
+and 13), so each stack has its own pin, named by :func:`stack_key`; a change that is meant to alter a
+result regenerates the pin of every stack (on the other release: in its chroot, ``make test-debian13``'s
+root file system under ``.cache/``).
 """
 
 import json
@@ -16,7 +20,20 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-PINNED = os.path.join(HERE, "pinned_outputs.json")
+
+
+def stack_key():
+    """The versions that decide the bits: Python, numpy, scipy, numba."""
+    import platform
+
+    import numba
+    import scipy
+
+    return (f"python-{platform.python_version()}_numpy-{np.__version__}_scipy-{scipy.__version__}"
+            f"_numba-{numba.__version__}")
+
+
+PINNED = os.path.join(HERE, "pinned", stack_key() + ".json")
 
 # name -> biofilm arguments (each run with --json); volatile keys are dropped before comparing, and the
 # data rows of the CSV a call writes are kept beside its JSON.
@@ -136,6 +153,7 @@ if __name__ == "__main__":
 
     with tempfile.TemporaryDirectory() as tmp:
         result = compute(tmp)
+    os.makedirs(os.path.dirname(PINNED), exist_ok=True)
     with open(PINNED, "w") as fh:
         json.dump(result, fh, indent=1)
         fh.write("\n")
