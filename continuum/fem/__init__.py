@@ -9,6 +9,17 @@ delaminated disc), :mod:`~continuum.fem.cohesive_law` (the gel-glass traction–
 :mod:`~continuum.fem.table` (the f(x) table with error bars).
 """
 
+from biofilm.sweep import pool_workers as _pool_workers
+
+if _pool_workers():
+    # Under mpi4py.futures' shared pool (python -m mpi4py.futures, docs/sweeps.md) each process
+    # computes alone, so PETSc's world is the process itself: PetscInitialize is collective over
+    # its world, which the manager and the idle workers would never join.
+    import petsc4py
+    from mpi4py import MPI
+
+    petsc4py.init(comm=MPI.COMM_SELF)
+
 from continuum.fem import blister, cohesive, cohesive_law, lame, materials, mesh, solvers, table
 from continuum.fem.blister import Blister, State, cavity_volume
 from continuum.fem.cohesive import CohesiveBlister, Delamination, delaminate, trajectory, volume_path
