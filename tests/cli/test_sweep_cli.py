@@ -115,3 +115,27 @@ def test_sweep_under_plain_mpirun_refuses(run_cli, tmp_path):
     out = tmp_path / "out"
     code, _, stderr = run_cli("sweep", _spec(tmp_path), "--out", str(out), ranks=2)
     assert code != 0 and "needs mpi4py.futures" in stderr and not out.exists()
+
+
+@pytest.mark.mpi
+def test_finite_element_sweep_under_mpi4py_futures_runs_each_point_alone(run_cli, tmp_path):
+    # PETSc starts on COMM_SELF in the pool's processes: before that, the first dolfinx import hung
+    # (PetscInitialize is collective over its world). f(x) at two x equals `biofilm energy` alone.
+    mpirun = shutil.which("mpirun")
+    if mpirun is None:
+        pytest.skip("mpirun not installed")
+    spec = _spec(tmp_path, 'command = "energy"\nfixed = { level = 1 }\ngrid = { x = [0.01, 0.1] }\n',
+                 "energy.toml")
+    out = str(tmp_path / "out")
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+               OMPI_MCA_rmaps_base_oversubscribe="1")
+    proc = subprocess.run([mpirun, "-n", "3", sys.executable, "-m", "mpi4py.futures", "-m", "biofilm",
+                           "sweep", spec, "--out", out, "--json", "--no-progress"],
+                          capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["ok"] == 2
+    rows = _rows(out)
+    code, stdout, _ = run_cli("energy", "--x", "0.1", "--level", "1", "--json")
+    alone = json.loads(stdout)
+    assert float(rows[1]["f"]) == pytest.approx(alone["f"], rel=1e-12)
+    assert rows[1]["mpi_ranks"] == "1"
