@@ -37,7 +37,7 @@ def test_grow_sweep_matches_grow_and_records_the_failure(run_cli, tmp_path):
     summary = json.loads(stdout)
     assert (summary["points"], summary["ok"], summary["failed"]) == (6, 5, 1)
     assert summary["failed_points"][0]["exit_code"] == 2
-    assert summary["failed_points"][0]["error"].startswith("M must be")
+    assert "M must be > 0, got -1.0" in summary["failed_points"][0]["error"]
     rows = _rows(out)
     assert [r["status"] for r in rows] == ["ok"] * 5 + ["failed"]
     # the point M = 10, H = 0.1 gives what `biofilm grow` gives on its own
