@@ -2,11 +2,35 @@
 
 Every check raises ``ValueError`` with a one-line message; the CLI prints it as ``error: <message>``
 and exits with status 2, so the API and the command line report bad input identically.
+
+An input that is valid but lies outside the range where the model is calibrated or tabulated (agarose
+outside the rheology's 0.1-3 %, x beyond the f table) is not an error: :func:`warn_outside` issues a
+:class:`RangeWarning` through :mod:`warnings`; the CLI prints each as one line ``warning: ...`` on
+stderr and lists them under ``"warnings"`` in its JSON.
 """
 
 import math
+import warnings
 
-__all__ = ["finite", "positive", "non_negative", "in_range", "integer", "choice"]
+__all__ = ["finite", "positive", "non_negative", "in_range", "at_most", "integer", "choice",
+           "RangeWarning", "warn_outside"]
+
+
+class RangeWarning(UserWarning):
+    """A valid input outside the calibrated or tabulated range: the result is an extrapolation."""
+
+
+def warn_outside(name, value, lo, hi, what):
+    """Warn (:class:`RangeWarning`) when ``value`` lies outside [lo, hi]; return True if it does.
+
+    ``what`` says what the range is, e.g. ``"the agarose rheology's calibrated range"``.
+    """
+    v = float(value)
+    if lo <= v <= hi:
+        return False
+    warnings.warn(f"{name} = {value!r} lies outside {what} [{lo:g}, {hi:g}]: extrapolated",
+                  RangeWarning, stacklevel=2)
+    return True
 
 
 def finite(name, value):
@@ -48,7 +72,15 @@ def in_range(name, value, lo, hi, *, lo_open=False, hi_open=False):
     return v
 
 
-def integer(name, value, minimum=None):
+def at_most(name, value, maximum):
+    """Return ``value`` as float, requiring a finite value <= maximum."""
+    v = finite(name, value)
+    if v > maximum:
+        raise ValueError(f"{name} must be <= {maximum:g}, got {value!r}")
+    return v
+
+
+def integer(name, value, minimum=None, maximum=None):
     """Return ``value`` as int, optionally requiring value >= minimum."""
     if isinstance(value, bool):
         raise ValueError(f"{name} must be an integer, got {value!r}")
@@ -60,6 +92,8 @@ def integer(name, value, minimum=None):
         raise ValueError(f"{name} must be an integer, got {value!r}")
     if minimum is not None and v < minimum:
         raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
+    if maximum is not None and v > maximum:
+        raise ValueError(f"{name} must be <= {maximum}, got {value!r}")
     return v
 
 
