@@ -13,6 +13,26 @@ Targets that are not regular files are never renamed over:
   directly, with no temporary file and no rename;
 * a symbolic link is followed: the file it points to is replaced, the link stays.
 
+Checking before computing: :func:`check_target` (a file) and :func:`check_folder` (an output folder)
+raise ``ValueError`` naming the option when a target cannot be written (a directory where a file is
+wanted, a parent that is not a folder or cannot be created, a folder in which no file can be
+created), so a command rejects a bad path before it computes anything.
+
+All of a call's files or none: inside ``with transaction():`` every file written through this module
+stays under its temporary name; when the block ends without an exception all of them are renamed
+onto their targets, and when it raises, all are removed (with the folders the block created), so a
+later write that fails leaves none of the earlier files behind. The writers need no change: they
+join the innermost open transaction by themselves (a nested ``transaction()`` joins the outer one).
+A command adopts it by wrapping all of its writes in one block, e.g.::
+
+    with transaction():
+        write_csv_atomic(out_csv, ...)
+        save_figure(fig, out_png)
+
+Devices (written directly) are outside it. The renames at the end are the only step that can still
+fail half-way (a target turned into a directory meanwhile); then the remaining temporary files are
+removed and the error propagates.
+
 Writers: :func:`atomic_path` (for libraries that want a file name: gmsh, meshio, matplotlib) and
 :func:`atomic_open` (a file object) are the core; :func:`write_csv_atomic`, :func:`write_json_atomic`,
 :func:`write_npz_atomic`, :func:`save_figure` and :func:`copy_file_atomic` are built on them.
@@ -20,6 +40,7 @@ Writers: :func:`atomic_path` (for libraries that want a file name: gmsh, meshio,
 """
 
 import contextlib
+import contextvars
 import csv
 import io
 import json
@@ -31,30 +52,149 @@ import stat
 
 import numpy as np
 
-__all__ = ["atomic_path", "atomic_open", "check_target", "write_csv_atomic", "write_json_atomic",
-           "write_npz_atomic", "save_figure", "copy_file_atomic", "jsonable"]
+__all__ = ["atomic_path", "atomic_open", "check_target", "check_folder", "transaction", "make_folder",
+           "write_csv_atomic", "write_json_atomic", "write_npz_atomic", "save_figure",
+           "copy_file_atomic", "jsonable"]
 
 TEMP_PREFIX = ".tmp-"
 
 
-def check_target(path, option=None):
-    """Raise ``ValueError`` if ``path`` is an existing directory; return it as a string.
+def _where(path, option):
+    return f"{option} {path}" if option else path
 
-    ``option`` (e.g. ``"--out"``) names the command-line flag in the message, so a command can reject
-    a bad target before it computes anything.
+
+def check_target(path, option=None, *, writable=True):
+    """Raise ``ValueError`` unless ``path`` can be written as a file; return it as a string.
+
+    Refused: an existing directory; a path whose nearest existing ancestor is not a directory or is
+    a directory in which no file can be created (read-only, no permission; probed by creating and
+    removing a hidden file, which also catches read-only file systems as root); a device that is not
+    writable. ``option`` (e.g. ``"--out"``) names the command-line flag in the message, so a command
+    can reject a bad target before it computes anything. ``writable=False`` checks only that the
+    target is not a directory (what every writer checks itself).
     """
     path = os.fspath(path)
     if os.path.isdir(path):
-        where = f"{option} {path}" if option else path
-        raise ValueError(f"{where} is a directory, not a file")
+        raise ValueError(f"{_where(path, option)} is a directory, not a file")
+    if not writable:
+        return path
+    if _is_special(path):
+        if not os.access(path, os.W_OK):
+            raise ValueError(f"{_where(path, option)}: not writable")
+        return path
+    real = os.path.realpath(path) if os.path.islink(path) else path
+    _check_parent(os.path.dirname(os.path.abspath(real)), _where(path, option))
     return path
+
+
+def check_folder(path, option=None):
+    """Raise ``ValueError`` unless ``path`` is, or can be created as, a folder to write files in."""
+    path = os.fspath(path)
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise ValueError(f"{_where(path, option)} exists and is not a folder")
+    _check_parent(os.path.abspath(path), _where(path, option))
+    return path
+
+
+def _check_parent(folder, where):
+    """The nearest existing ancestor of ``folder`` (itself included) must take a new file."""
+    probe = folder
+    while not os.path.lexists(probe):
+        parent = os.path.dirname(probe)
+        if parent == probe:
+            break
+        probe = parent
+    if not os.path.isdir(probe):
+        raise ValueError(f"{where}: {probe} is not a folder")
+    try:
+        os.unlink(_create_temp(probe, "probe"))
+    except OSError as exc:
+        raise ValueError(f"{where}: cannot create files in {probe}: "
+                         f"{exc.strerror or exc}") from None
+
+
+class _Transaction:
+    """Temporary files awaiting their rename, and folders created, by one :func:`transaction`."""
+
+    def __init__(self):
+        self.pending = []  # (temporary name, target)
+        self.folders = []  # folders created inside the transaction, outermost first
+
+    def commit(self):
+        try:
+            while self.pending:
+                tmp, path = self.pending[0]
+                os.replace(tmp, path)
+                self.pending.pop(0)
+        finally:
+            self.abort()
+
+    def abort(self):
+        for tmp, _ in self.pending:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+        self.pending = []
+        for folder in reversed(self.folders):
+            with contextlib.suppress(OSError):
+                os.rmdir(folder)  # only if still empty
+        self.folders = []
+
+
+_CURRENT = contextvars.ContextVar("biofilm_files_transaction", default=None)
+
+
+@contextlib.contextmanager
+def transaction():
+    """All files written through this module inside the block appear together, or none does.
+
+    See the module docstring. Yields nothing useful; nested blocks join the outermost one.
+    """
+    if _CURRENT.get() is not None:
+        yield
+        return
+    tr = _Transaction()
+    token = _CURRENT.set(tr)
+    try:
+        yield
+    except BaseException:
+        _CURRENT.reset(token)
+        tr.abort()
+        raise
+    _CURRENT.reset(token)
+    tr.folders = []  # a folder that received files stays; commit's abort() must not touch them
+    tr.commit()
+
+
+def _makedirs(folder):
+    """os.makedirs(folder, exist_ok=True), remembering in an open transaction what it created."""
+    tr = _CURRENT.get()
+    if tr is None:
+        os.makedirs(folder, exist_ok=True)
+        return
+    missing = []
+    probe = folder
+    while not os.path.lexists(probe):
+        missing.append(probe)
+        parent = os.path.dirname(probe)
+        if parent == probe:
+            break
+        probe = parent
+    os.makedirs(folder, exist_ok=True)
+    tr.folders.extend(reversed(missing))
+
+
+def make_folder(path):
+    """Create the folder ``path`` (and its parents); inside a :func:`transaction` an abort removes
+    the folders it created, if they are still empty."""
+    _makedirs(os.fspath(path))
+    return os.fspath(path)
 
 
 def _is_special(path):
     """True if ``path`` exists and is neither a regular file nor a directory (device, FIFO, socket)."""
     try:
         mode = os.stat(path).st_mode
-    except FileNotFoundError:
+    except (FileNotFoundError, NotADirectoryError):
         return False
     return not stat.S_ISREG(mode) and not stat.S_ISDIR(mode)
 
@@ -89,7 +229,7 @@ def atomic_path(path):
     meshio, matplotlib) sees the right one. For a device or FIFO the target itself is yielded.
     Missing parent folders are created.
     """
-    path = check_target(path)
+    path = check_target(path, writable=False)
     if _is_special(path):
         yield path
         return
@@ -98,12 +238,16 @@ def atomic_path(path):
         # gives names such as /proc/self/fd/pipe:[...] that cannot be created).
         path = os.path.realpath(path)
     folder, name = os.path.split(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
+    _makedirs(folder)
     tmp = _create_temp(folder, name)
     try:
         yield tmp
         _fsync(tmp)
-        os.replace(tmp, path)
+        tr = _CURRENT.get()
+        if tr is None:
+            os.replace(tmp, path)
+        else:
+            tr.pending.append((tmp, path))  # renamed when the transaction commits
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
