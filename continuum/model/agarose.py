@@ -14,7 +14,7 @@ __all__ = ["STRAINS", "AGAROSE_RANGE", "CELL_COUNTS", "contact_angle_sweep", "pl
            "write_sweep_csv"]
 
 STRAINS = (("wild type", "wild_type", 2e12), ("adhesin-less mutant", "mutant", 0.0))
-AGAROSE_RANGE = (0.1, 3.0)
+AGAROSE_RANGE = parameters.AGAROSE_CALIBRATED
 CELL_COUNTS = (1e3, 1e4)
 
 

@@ -41,12 +41,15 @@ import functools
 import math
 import os
 import re
+import warnings
 from pathlib import Path
 
 import numba
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 from scipy.optimize import brentq
+
+from biofilm.validate import RangeWarning
 
 __all__ = ["small_x_asymptote", "EnergyFunction", "F_dF_kernel", "parse_asymptote", "load_default"]
 
@@ -405,6 +408,21 @@ class EnergyFunction:
             (``[TAIL_ASYMPTOTE, c, d + e]`` or ``[TAIL_POWER_LAW, a, b]``).
         """
         return self._kernel
+
+    def warn_beyond_table(self, x, where):
+        """Warn (:class:`biofilm.validate.RangeWarning`) if any ``x`` exceeds the table's x_max.
+
+        Beyond x_max F and h come from the large-x form (module docstring), not from the table;
+        ``where`` names what reached it (e.g. ``"the trajectory at H=0.1, M=10"``). Returns the
+        largest x.
+        """
+        x = np.asarray(x, dtype=float)
+        top = float(np.nanmax(x)) if x.size else math.nan
+        if top > self.x_max:
+            warnings.warn(f"{where} reaches x = V / r_b^3 = {top:.4g}, beyond the f table's "
+                          f"x_max = {self.x_max:g}: F and h there come from the large-x asymptote",
+                          RangeWarning, stacklevel=2)
+        return top
 
     def __repr__(self):
         return (f"EnergyFunction(source={self.source!r}, n={self.x_table.size}, "

@@ -44,6 +44,7 @@ Gamma drops out as well and only eta (with g) is constrained; on the quasi-stati
 import math
 import os
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -51,9 +52,11 @@ from scipy import stats
 from scipy.optimize import least_squares
 
 from biofilm import validate
+from biofilm.validate import RangeWarning
 from continuum.model import parameters, regimes
 from continuum.model.energy_function import load_default
-from biofilm.files import jsonable, save_figure, write_csv_atomic, write_json_atomic
+from biofilm.files import (jsonable, make_folder, save_figure, transaction, write_csv_atomic,
+                           write_json_atomic)
 from continuum.model.growth import DEFAULT_V0, quasi_static_radius
 
 __all__ = ["Dataset", "agarose_to_modulus", "make_dataset", "read_csv", "predict_rows", "Problem",
@@ -209,10 +212,14 @@ def read_csv(path, *, agarose_law=(parameters.AGAROSE_SLOPE, parameters.AGAROSE_
 
     path = os.fspath(path)
     try:
-        with open(path, newline="") as fh:
+        # utf-8-sig: a spreadsheet's "CSV UTF-8" starts with a byte-order mark, which would
+        # otherwise become part of the first column's name
+        with open(path, newline="", encoding="utf-8-sig") as fh:
             lines = [(i + 1, line) for i, line in enumerate(fh)]
     except OSError as exc:
         raise ValueError(f"cannot read {path}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     body = [(i, s) for i, s in lines if s.strip() and not s.lstrip().startswith("#")]
     if not body:
         raise ValueError(f"{path}: no header line")
@@ -291,6 +298,15 @@ def read_csv(path, *, agarose_law=(parameters.AGAROSE_SLOPE, parameters.AGAROSE_
         out["row"].append(line_no)
     if not out["row"]:
         raise ValueError(f"{path}: no data rows")
+    lo, hi = parameters.AGAROSE_CALIBRATED
+    outside = [(n, c) for n, c in zip(out["row"], out["agarose"]) if not lo <= c <= hi
+               and not math.isnan(c)]
+    if outside:
+        shown = ", ".join(f"row {n}: {c:g} %" for n, c in outside[:5])
+        more = f" and {len(outside) - 5} more" if len(outside) > 5 else ""
+        warnings.warn(f"{path}: {len(outside)} row(s) with agarose outside the rheology's "
+                      f"calibrated range [{lo:g}, {hi:g}] % ({shown}{more}): mu extrapolated",
+                      RangeWarning, stacklevel=2)
     data = Dataset(mu=np.array(out["mu"]), agarose_percent=np.array(out["agarose"]),
                    volume=np.array(out["volume"]), theta=np.array(out["theta"]),
                    r_b=np.array(out["r_b"]), group=np.array(out["group"]),
@@ -810,19 +826,21 @@ def plot(res, path, *, agarose_law=(parameters.AGAROSE_SLOPE, parameters.AGAROSE
 
 
 def write_outputs(res, out_dir, summary_dict=None, plot_figure=True, **plot_kwargs):
-    """fit.json, fit.csv (fitted vs measured) and fit.png in ``out_dir`` (each atomic)."""
-    os.makedirs(out_dir, exist_ok=True)
+    """fit.json, fit.csv (fitted vs measured) and fit.png in ``out_dir``: all of them or none
+    (one :func:`biofilm.files.transaction`; a failing figure leaves no CSV behind)."""
     files = {"json": os.path.join(out_dir, "fit.json"), "csv": os.path.join(out_dir, "fit.csv")}
-    cols = fitted_rows(res)
-    write_csv_atomic(files["csv"], [f"# biofilm fit of {res.problem.data.source}: "
-                                    "angles deg, lengths um, volume um^3, mu Pa"],
-                     list(cols), zip(*cols.values()))
-    if plot_figure:
-        files["png"] = os.path.join(out_dir, "fit.png")
-        plot(res, files["png"], **plot_kwargs)
-    s = dict(summary(res) if summary_dict is None else summary_dict)
-    s["files"] = files
-    write_json_atomic(files["json"], s)
+    with transaction():
+        make_folder(out_dir)
+        cols = fitted_rows(res)
+        write_csv_atomic(files["csv"], [f"# biofilm fit of {res.problem.data.source}: "
+                                        "angles deg, lengths um, volume um^3, mu Pa"],
+                         list(cols), zip(*cols.values()))
+        if plot_figure:
+            files["png"] = os.path.join(out_dir, "fit.png")
+            plot(res, files["png"], **plot_kwargs)
+        s = dict(summary(res) if summary_dict is None else summary_dict)
+        s["files"] = files
+        write_json_atomic(files["json"], s)
     return files
 
 

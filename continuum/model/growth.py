@@ -52,7 +52,7 @@ from continuum.model.energy_function import load_default
 
 __all__ = ["adhesion_term", "elastic_drive", "growth_rate", "griffith_residual",
            "friction_limited_rate", "contact_angle", "onset_volume", "quasi_static_radius",
-           "Trajectory", "check_inputs", "integrate"]
+           "Trajectory", "check_inputs", "check_tolerances", "integrate"]
 
 #: Default start volume (units of r_i^3). The interface starts pinned (r = 1) at V0; 1e-6 lies far
 #: below the onset V* ~ (4 / (3 M))^(1/2) for every M < 1e12, so the start never affects V*.
@@ -65,6 +65,20 @@ METHODS = ("adaptive", "euler")
 DEFAULT_IVP_METHOD = "LSODA"
 DEFAULT_RTOL = 1e-8
 DEFAULT_ATOL = 1e-10
+#: Tolerances the adaptive integrator accepts. Below 1e-12 (rtol) LSODA stops with "too much
+#: accuracy requested"; above 1e-3 the end state is no longer resolved (a 100 x 100 regime map
+#: at rtol 1e-2 misclassifies 20 points, at 1e-3 none).
+RTOL_RANGE = (1e-12, 1e-3)
+ATOL_RANGE = (1e-14, 1e-3)
+#: Largest accepted M and H: V0 = 1e-6 lies below the onset for every M < 1e12 (see DEFAULT_V0),
+#: and H = 1e12 is thirteen decades above the wild type's 0.1.
+M_MAX = 1e12
+H_MAX = 1e12
+#: Largest accepted final volume (units of r_i^3): thirty decades, far beyond any biofilm (1e4 cells
+#: at r_i = 5 um is V = 1.7e3), and small enough that ln V, V / r^3 and the output grid stay finite.
+V_MAX_LIMIT = 1e30
+#: Largest Euler step density: 3.6e6 steps from V0 = 1e-6 to V_MAX_LIMIT.
+STEPS_PER_DECADE_MAX = 100_000
 DEFAULT_STEPS_PER_DECADE = 1000
 #: Output samples per decade of V (the adaptive solver's own steps are independent of this).
 DEFAULT_SAMPLES_PER_DECADE = 40
@@ -240,16 +254,29 @@ class Trajectory:
 
 
 # --------------------------------------------------------------------------- integrators
-def check_inputs(H, M, V_max, V0=DEFAULT_V0, method="adaptive"):
-    """Validate the model inputs; returns floats (H >= 0, M > 0, V_max > V0 > 0)."""
-    H = validate.non_negative("H", H)
-    M = validate.positive("M", M)
-    V0 = validate.positive("V0", V0)
-    V_max = validate.finite("V_max", V_max)
+def check_inputs(H, M, V_max, V0=DEFAULT_V0, method="adaptive", *, names=None):
+    """Validate the model inputs; returns floats (0 <= H <= H_MAX, 0 < M <= M_MAX,
+    0 < V0 < V_max <= V_MAX_LIMIT).
+
+    ``names`` maps ``"H"``, ``"M"``, ``"V_max"``, ``"V0"`` onto the names the messages use (the
+    CLI passes its options, ``--V-max``, ...).
+    """
+    n = {"H": "H", "M": "M", "V_max": "V_max", "V0": "V0", **(names or {})}
+    H = validate.at_most(n["H"], validate.non_negative(n["H"], H), H_MAX)
+    M = validate.at_most(n["M"], validate.positive(n["M"], M), M_MAX)
+    V0 = validate.positive(n["V0"], V0)
+    V_max = validate.at_most(n["V_max"], validate.finite(n["V_max"], V_max), V_MAX_LIMIT)
     if V_max <= V0:
-        raise ValueError(f"V_max must be > V0 = {V0!r}, got {V_max!r}")
+        raise ValueError(f"{n['V_max']} must be > {n['V0']} = {V0!r}, got {V_max!r}")
     validate.choice("method", method, METHODS)
     return H, M, V_max, V0
+
+
+def check_tolerances(rtol, atol, *, names=("rtol", "atol")):
+    """Validate the adaptive integrator's tolerances against RTOL_RANGE and ATOL_RANGE."""
+    rtol = validate.in_range(names[0], rtol, *RTOL_RANGE)
+    atol = validate.in_range(names[1], atol, *ATOL_RANGE)
+    return rtol, atol
 
 
 def integrate(H, M, V_max, method="adaptive", *, V0=DEFAULT_V0, ef=None, rtol=DEFAULT_RTOL,
@@ -289,12 +316,22 @@ def integrate(H, M, V_max, method="adaptive", *, V0=DEFAULT_V0, ef=None, rtol=DE
     Raises
     ------
     ValueError
-        H < 0, M <= 0, V_max <= V0, non-finite input, unknown method.
+        H < 0, M <= 0, V_max <= V0, non-finite input, unknown method; H > H_MAX, M > M_MAX,
+        V_max > V_MAX_LIMIT; rtol or atol outside RTOL_RANGE, ATOL_RANGE; steps_per_decade
+        outside [1, STEPS_PER_DECADE_MAX].
+
+    Warns
+    -----
+    RangeWarning
+        The trajectory reaches x = V / r_b^3 beyond the table's x_max (F and h there come from
+        the fitted large-x asymptote).
     SolverError
         The adaptive integrator stopped before V_max (never returned as a result).
     """
     H, M, V_max, V0 = check_inputs(H, M, V_max, V0, method)
-    steps_per_decade = validate.integer("steps_per_decade", steps_per_decade, minimum=1)
+    rtol, atol = check_tolerances(rtol, atol)
+    steps_per_decade = validate.integer("steps_per_decade", steps_per_decade, minimum=1,
+                                        maximum=STEPS_PER_DECADE_MAX)
     ef = load_default() if ef is None else ef
     t0 = time.perf_counter()
     V_star = onset_volume(M, ef)
@@ -311,6 +348,7 @@ def integrate(H, M, V_max, method="adaptive", *, V0=DEFAULT_V0, ef=None, rtol=DE
     seconds = time.perf_counter() - t0
     if V_star > V_max:
         V_star = math.nan
+    ef.warn_beyond_table(V / r**3, f"the trajectory at H={H!r}, M={M!r}")
     return _trajectory(H, M, used, V, r, V_star, nfev, seconds, ef,
                        {"V0": V0, "rtol": rtol, "atol": atol, "ivp_method": ivp_method,
                         "steps_per_decade": steps_per_decade})
@@ -377,8 +415,10 @@ def _adaptive(H, M, grid, V_star, ef, rtol, atol, ivp_method):
     sol = solve_ivp(rhs, (s_on, s_grid[-1]), [1.0], method=ivp_method, jac=jac,
                     t_eval=s_grid[moving], rtol=rtol, atol=atol, first_step=first)
     if sol.status != 0 or sol.y.shape[1] != int(moving.sum()):
+        # sol.t is empty when the solver fails before its first output point
+        reached = math.exp(sol.t[-1]) if len(sol.t) else math.exp(s_on)
         raise SolverError(f"eq. (14) at H={H!r}, M={M!r}: solve_ivp ({ivp_method}) stopped at "
-                          f"V = {math.exp(sol.t[-1]):.6g} short of V_max: {sol.message}")
+                          f"V = {reached:.6g} short of V_max: {sol.message}")
     r_out[moving] = sol.y[0]
     return grid, r_out, count[0]
 

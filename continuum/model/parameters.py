@@ -40,6 +40,9 @@ ETA_MUTANT = 0.0
 #: Agarose law log10(mu / Pa) = SLOPE log10(c) + INTERCEPT, c the mass fraction.
 AGAROSE_SLOPE = 2.7
 AGAROSE_INTERCEPT = 9.4
+#: Agarose concentrations (percent) the rheology law is calibrated on (Supplementary Fig. 1);
+#: outside it the law is extrapolated and :func:`predict` warns (``biofilm.validate.RangeWarning``).
+AGAROSE_CALIBRATED = (0.1, 3.0)
 _R_CELL = 0.8e-6
 _L0_CELL = 1.0e-6
 #: Mean volume of one cell-matrix composite (m^3), see the module docstring.
@@ -176,6 +179,11 @@ def predict(agarose_percent, eta=ETA_WILD_TYPE, *, volume=None, cells=None, g=G_
     -------
     dict
         H, M, regime, theta_deg, r_b_um, V_star_um3 (None if onset beyond V), and inputs.
+
+    Warns
+    -----
+    RangeWarning
+        Agarose outside AGAROSE_CALIBRATED, or the trajectory beyond the f table's x_max.
     """
     from continuum.model import growth
 
@@ -190,6 +198,15 @@ def predict(agarose_percent, eta=ETA_WILD_TYPE, *, volume=None, cells=None, g=G_
     V_tilde = params.to_dimensionless_volume(volume)
     if V_tilde <= growth.DEFAULT_V0:
         raise ValueError(f"volume must exceed V0 = {growth.DEFAULT_V0:g} r_i^3, got {volume!r} m^3")
+    if not V_tilde <= growth.V_MAX_LIMIT:
+        raise ValueError(f"volume / r_i^3 must be <= {growth.V_MAX_LIMIT:g}, got {V_tilde:.4g} "
+                         f"(volume {volume!r} m^3, r_i {r_i!r} m)")
+    for name, value, top in (("H = eta g r_i^2 / (4 Gamma)", params.H, growth.H_MAX),
+                             ("M = 3 mu r_i / (2 pi Gamma)", params.M, growth.M_MAX)):
+        if not value <= top:
+            raise ValueError(f"{name} must be <= {top:g}, got {value:.4g}")
+    validate.warn_outside("agarose percent", agarose_percent, *AGAROSE_CALIBRATED,
+                          "the agarose rheology's calibrated range")
     traj = growth.integrate(params.H, params.M, V_tilde, method=method, ef=ef)
     s = traj.summary()
     um, um3 = 1e6, 1e18

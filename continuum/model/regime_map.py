@@ -20,12 +20,14 @@ import numpy as np
 from biofilm import validate
 from biofilm.errors import SolverError
 from continuum.model.energy_function import F_dF_kernel, load_default
-from continuum.model.growth import DEFAULT_V0, contact_angle
+from continuum.model.growth import (ATOL_RANGE, DEFAULT_V0, H_MAX, M_MAX, RTOL_RANGE, V_MAX_LIMIT,
+                                    contact_angle)
 from continuum.model.regimes import (CAVITATION, REGIMES, classify, friction_fraction,
                                      regime_code)
 
 __all__ = ["RegimeMap", "grid_axis", "final_states", "regime_map", "DEFAULT_M_RANGE",
-           "DEFAULT_H_RANGE", "DEFAULT_V_F", "DEFAULT_N", "MAP_RTOL", "MAP_ATOL", "MAP_MAX_STEPS"]
+           "DEFAULT_H_RANGE", "DEFAULT_V_F", "DEFAULT_N", "MAP_RTOL", "MAP_ATOL", "MAP_MAX_STEPS", "MAX_N",
+           "check_map_inputs"]
 
 DEFAULT_M_RANGE = (1e-2, 1e3)
 DEFAULT_H_RANGE = (1e-3, 1e3)
@@ -35,6 +37,8 @@ MAP_RTOL = 1e-6
 MAP_ATOL = 1e-8
 #: Step attempts (accepted or rejected) per grid point before the integrator gives up (SolverError).
 MAP_MAX_STEPS = 1_000_000
+#: Largest number of values per axis (1000 x 1000 points take about 90 s at the default rtol).
+MAX_N = 1000
 
 
 # Why a compiled integrator of our own: scipy's solve_ivp costs 1-5 ms per trajectory in Python
@@ -73,18 +77,20 @@ def _rate(s, r, H, M, breaks, coef, c_small, tail):
 
 @numba.njit(cache=True)
 def _integrate_grid(M, H, V_start, s_f, breaks, coef, c_small, tail, rtol, atol, max_steps,
-                    r_out, steps_out):
+                    r_out, steps_out, x_peak_out):
     """Integrate eq. (14) from (log V_start[k], 1) to s_f for each (M[k], H[k]) (Kaps-Rentrop 4(3)).
 
     The logarithm is taken here, per point, with the scalar libm: numpy's vectorised log differs
     in the last bit between SIMD lanes and the remainder loop, so a start computed on a chunk
-    of another size (another MPI split) moved r_b by 1 ulp.
+    of another size (another MPI split) moved r_b by 1 ulp. ``x_peak_out[k]`` receives the largest
+    x = V / r^3 met at the accepted steps (the pinned branch's x = V_start included).
     """
     for k in range(M.size):
         r = 1.0
         s = math.log(V_start[k])
         n = 0
         Hk, Mk = H[k], M[k]
+        x_peak = math.exp(min(s, s_f))
         if s < s_f:
             h = min(1e-3, 0.5 * (s_f - s))
             f0, J, T = _rate(s, r, Hk, Mk, breaks, coef, c_small, tail)
@@ -106,11 +112,13 @@ def _integrate_grid(M, H, V_start, s_f, breaks, coef, c_small, tail, rtol, atol,
                 if ratio <= 1.0:
                     s += h
                     r = r_new
+                    x_peak = max(x_peak, math.exp(s) / (r * r * r))
                     f0, J, T = _rate(s, r, Hk, Mk, breaks, coef, c_small, tail)
                     h *= min(4.0, 0.9 * max(ratio, 1e-12) ** -0.25)
                 else:
                     h *= max(0.2, 0.9 * ratio ** (-1.0 / 3.0))
         r_out[k] = r
+        x_peak_out[k] = x_peak
         # a point stopped by the step cap is marked -1 (the caller raises): never a result
         steps_out[k] = n if s >= s_f else -1
 
@@ -205,11 +213,21 @@ class RegimeMap:
         plt.close(fig)
 
 
-def grid_axis(name, lo, hi, n):
-    """Log-spaced axis with validation (lo, hi > 0, hi > lo, n >= 2; n == 1 allows lo == hi)."""
-    lo = validate.positive(f"{name} minimum", lo)
-    hi = validate.positive(f"{name} maximum", hi)
-    n = validate.integer(f"number of {name} values", n, minimum=1)
+_AXIS_MAX = {"M": M_MAX, "H": H_MAX}
+
+
+def grid_axis(name, lo, hi, n, *, names=None):
+    """Log-spaced axis with validation (0 < lo < hi <= M_MAX or H_MAX, 1 <= n <= MAX_N; n == 1
+    allows lo == hi).
+
+    ``names`` = (name of lo, name of hi, name of n) for the messages (the CLI's options).
+    """
+    lo_name, hi_name, n_name = names or (f"{name} minimum", f"{name} maximum",
+                                         f"number of {name} values")
+    top = _AXIS_MAX.get(name, math.inf)
+    lo = validate.at_most(lo_name, validate.positive(lo_name, lo), top)
+    hi = validate.at_most(hi_name, validate.positive(hi_name, hi), top)
+    n = validate.integer(n_name, n, minimum=1, maximum=MAX_N)
     if n == 1:
         return np.array([lo])
     if hi <= lo:
@@ -218,10 +236,11 @@ def grid_axis(name, lo, hi, n):
 
 
 def final_states(M, H, V_f, ef=None, *, V0=None, rtol=MAP_RTOL, atol=MAP_ATOL, V_star=None,
-                 max_steps=MAP_MAX_STEPS):
+                 max_steps=MAP_MAX_STEPS, x_peak=None):
     """r_b at V_f for paired arrays M[k], H[k] > 0 (compiled Rosenbrock), with V*.
 
     ``V_star`` (the onset for each M[k]) may be passed when known; it is a function of M only.
+    ``x_peak``, an array of M's size, receives the largest x = V / r^3 along each trajectory.
 
     Returns
     -------
@@ -230,6 +249,8 @@ def final_states(M, H, V_f, ef=None, *, V0=None, rtol=MAP_RTOL, atol=MAP_ATOL, V
     """
     ef = load_default() if ef is None else ef
     V0 = DEFAULT_V0 if V0 is None else V0
+    validate.in_range("rtol", rtol, *RTOL_RANGE)
+    validate.in_range("atol", atol, *ATOL_RANGE)
     M = np.ascontiguousarray(M, dtype=float).ravel()
     H = np.ascontiguousarray(H, dtype=float).ravel()
     if not (np.all(np.isfinite(M)) and np.all(M > 0)):
@@ -243,8 +264,11 @@ def final_states(M, H, V_f, ef=None, *, V0=None, rtol=MAP_RTOL, atol=MAP_ATOL, V
     breaks, coef, c_small, tail = ef.kernel_data()
     r = np.empty_like(M)
     steps = np.zeros(M.shape, dtype=np.int64)
+    peak = np.empty_like(M)
     _integrate_grid(M, H, V_start, math.log(V_f), breaks, coef, c_small, tail, rtol, atol,
-                    int(max_steps), r, steps)
+                    int(max_steps), r, steps, peak)
+    if x_peak is not None:
+        x_peak[...] = peak
     capped = np.flatnonzero(steps < 0)
     if capped.size:
         k = int(capped[0])
@@ -252,6 +276,17 @@ def final_states(M, H, V_f, ef=None, *, V0=None, rtol=MAP_RTOL, atol=MAP_ATOL, V
                           f"V_f = {V_f!r} at M = {M[k]!r}, H = {H[k]!r} "
                           f"({capped.size} point(s)); loosen rtol or raise max_steps")
     return r, np.where(V_star <= V_f, V_star, np.nan), steps
+
+
+def check_map_inputs(V_f, rtol=MAP_RTOL, atol=MAP_ATOL, *, names=("V_f", "rtol", "atol")):
+    """Validate V_f (DEFAULT_V0 < V_f <= V_MAX_LIMIT) and the tolerances (growth.RTOL_RANGE,
+    growth.ATOL_RANGE); return V_f as a float. ``names`` name them in the messages."""
+    V_f = validate.at_most(names[0], validate.positive(names[0], V_f), V_MAX_LIMIT)
+    if V_f <= DEFAULT_V0:
+        raise ValueError(f"{names[0]} must be > V0 = {DEFAULT_V0!r}, got {V_f!r}")
+    validate.in_range(names[1], rtol, *RTOL_RANGE)
+    validate.in_range(names[2], atol, *ATOL_RANGE)
+    return V_f
 
 
 def _onsets(M, ef):
@@ -281,13 +316,28 @@ def regime_map(M_values, H_values, V_f=DEFAULT_V_F, ef=None, *, comm=None, progr
     Returns
     -------
     RegimeMap or None
+
+    Raises
+    ------
+    ValueError
+        V_f outside (V0, V_MAX_LIMIT], M above M_MAX, H above H_MAX, rtol or atol outside
+        RTOL_RANGE, ATOL_RANGE of :mod:`continuum.model.growth`.
+    SolverError
+        A point reached the step cap MAP_MAX_STEPS short of V_f.
+
+    Warns
+    -----
+    RangeWarning
+        Some trajectory reached x = V / r^3 beyond the table's x_max.
     """
-    V_f = validate.positive("V_f", V_f)
-    if V_f <= DEFAULT_V0:
-        raise ValueError(f"V_f must be > V0 = {DEFAULT_V0!r}, got {V_f!r}")
+    V_f = check_map_inputs(V_f, rtol, atol)
     ef = load_default() if ef is None else ef
     M_values = np.asarray(M_values, dtype=float)
     H_values = np.asarray(H_values, dtype=float)
+    if M_values.size and not np.all(M_values <= M_MAX):
+        raise ValueError(f"M values must be <= {M_MAX:g}, got {M_values.max()!r}")
+    if H_values.size and not np.all(H_values <= H_MAX):
+        raise ValueError(f"H values must be <= {H_MAX:g}, got {H_values.max()!r}")
     MM, HH = np.meshgrid(M_values, H_values)
     M_flat, H_flat = MM.ravel(), HH.ravel()
     V_star = np.broadcast_to(_onsets(M_values, ef), MM.shape).ravel()
@@ -296,6 +346,7 @@ def regime_map(M_values, H_values, V_f=DEFAULT_V_F, ef=None, *, comm=None, progr
     t0 = time.perf_counter()
     r_mine = np.empty(mine.size)
     steps_mine = np.zeros(mine.size, dtype=np.int64)
+    peak_mine = np.empty(mine.size)
     chunks = np.array_split(np.arange(mine.size), max(1, min(50, mine.size)))
     bar = None
     if progress and rank == 0:
@@ -305,26 +356,34 @@ def regime_map(M_values, H_values, V_f=DEFAULT_V_F, ef=None, *, comm=None, progr
                    leave=False)
     for c in chunks:
         idx = mine[c]
+        peak = np.empty(idx.size)
         r_mine[c], _, steps_mine[c] = final_states(M_flat[idx], H_flat[idx], V_f, ef,
-                                                   rtol=rtol, atol=atol, V_star=V_star[idx])
+                                                   rtol=rtol, atol=atol, V_star=V_star[idx],
+                                                   x_peak=peak)
+        peak_mine[c] = peak
         if bar is not None:
             bar.update(c.size)
     if bar is not None:
         bar.close()
     r = np.empty(M_flat.size)
     steps = np.zeros(M_flat.size, dtype=np.int64)
+    x_peak = np.empty(M_flat.size)
     if size > 1:
-        gathered = comm.gather((mine, r_mine, steps_mine), root=0)
+        gathered = comm.gather((mine, r_mine, steps_mine, peak_mine), root=0)
         if rank != 0:
             return None
-        for idx, rr, st in gathered:
+        for idx, rr, st, pk in gathered:
             r[idx] = rr
             steps[idx] = st
+            x_peak[idx] = pk
     else:
         r[:] = r_mine
         steps[:] = steps_mine
+        x_peak[:] = peak_mine
     V_star = np.where(V_star <= V_f, V_star, np.nan)
     x = V_f / r**3
+    far = np.count_nonzero(x_peak > ef.x_max)
+    ef.warn_beyond_table(x_peak, f"the regime map ({far} of {x.size} points)")
     F = ef.F(x)
     phi = friction_fraction(M_flat, F, r)
     label = classify(M_flat, F, r)

@@ -102,7 +102,8 @@ def regime_code(labels):
 # there). Resolved lazily so that importing this module imports nothing of growth or regime_map:
 # growth imports regimes, regime_map imports growth, one direction.
 _MAP_NAMES = ("RegimeMap", "regime_map", "grid_axis", "final_states", "DEFAULT_M_RANGE",
-              "DEFAULT_H_RANGE", "DEFAULT_V_F", "DEFAULT_N", "MAP_RTOL", "MAP_ATOL")
+              "DEFAULT_H_RANGE", "DEFAULT_V_F", "DEFAULT_N", "MAP_RTOL", "MAP_ATOL", "MAX_N",
+              "check_map_inputs")
 
 
 def __getattr__(name):
