@@ -3,12 +3,14 @@
 Reads the CSV (columns and units in docs/fit.md), validates every row and every option before
 anything is written, fits (:func:`continuum.model.fit.fit`) and writes ``fit.json``, ``fit.csv``
 (fitted vs measured) and ``fit.png`` (angles vs concentration, fitted curve and band) into
-``--out`` (default ``out/fit``), each atomically.
+``--out`` (default ``out/fit``): all three or none (:func:`biofilm.files.transaction`). The output
+folder is checked before the fit.
 """
 
 import os
 
 from biofilm import validate
+from biofilm.files import check_folder, check_target
 from continuum.model import fit, parameters
 
 
@@ -89,8 +91,9 @@ def run(args):
     validate.finite("--agarose-slope", args.agarose_slope)
     validate.finite("--agarose-intercept", args.agarose_intercept)
     cell_volume = validate.positive("--cell-volume-um3", args.cell_volume_um3) * fit.UM3
-    if os.path.exists(args.out) and not os.path.isdir(args.out):
-        raise ValueError(f"--out {args.out} exists and is not a folder")
+    check_folder(args.out, "--out")
+    for name in ("fit.json", "fit.csv") + (() if args.no_plot else ("fit.png",)):
+        check_target(os.path.join(args.out, name), "--out")
     law = (args.agarose_slope, args.agarose_intercept)
     data = fit.read_csv(args.data, agarose_law=law, cell_volume=cell_volume)
     missing = sorted(set(groups) - set(data.groups))

@@ -19,20 +19,29 @@ or compile Numba kernels. Conventions shared by every subcommand:
   and exits with status 3;
 * a file that cannot be read or written (``OSError``) prints one line ``error: <file>: <reason>`` and
   exits with status 2;
+* an input outside the range where the model is calibrated or tabulated (a
+  :class:`biofilm.validate.RangeWarning`) prints one line ``warning: <message>`` on stderr per
+  warning and, with ``--json``, the list of them under ``"warnings"`` (the key is present only when
+  there is a warning);
+* stdout carries the result and nothing else: while a subcommand runs, file descriptor 1 points at
+  stderr, so output of compiled libraries (LSODA's Fortran messages, C printf) cannot reach stdout;
 * under ``mpirun`` only rank 0 prints, except a file error on another rank, which that rank reports
   as ``error: rank <k>: ...``.
 """
 
 import argparse
+import contextlib
 import importlib
 import importlib.util
 import json
 import os
 import sys
+import warnings
 
 from biofilm import __version__
 from biofilm.errors import ConvergenceError, SolverError
 from biofilm.files import jsonable
+from biofilm.validate import RangeWarning
 
 # name -> (module, one-line help). A module that is not importable yet is left out of the listing.
 SUBCOMMANDS = {
@@ -120,9 +129,81 @@ def build_parser(only=None):
     return parser, modules
 
 
+def _flush_c_stdio():
+    """fflush(NULL): push out what C code buffered for its stdout before fd 1 moves."""
+    with contextlib.suppress(Exception):
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)
+
+
+@contextlib.contextmanager
+def _stdout_to_stderr(json_mode):
+    """Point file descriptor 1 at stderr for the duration of the block, then restore it.
+
+    Python's own ``print`` keeps working: with ``json_mode`` it goes to stderr too (stdout carries
+    only the JSON); without, ``sys.stdout`` writes to the real stdout (a command's table).
+    """
+    with contextlib.suppress(Exception):
+        sys.stdout.flush()
+    _flush_c_stdio()
+    try:
+        saved = os.dup(1)
+    except OSError:  # no stdout at all: nothing to protect
+        yield
+        return
+    try:
+        os.dup2(2, 1)
+    except OSError:
+        os.close(saved)
+        yield
+        return
+    previous = sys.stdout
+    replaced = None
+    if not json_mode and previous is sys.__stdout__ and previous is not None:
+        replaced = os.fdopen(os.dup(saved), "w", buffering=1,
+                             encoding=getattr(previous, "encoding", None) or "utf-8")
+        sys.stdout = replaced
+    try:
+        yield
+    finally:
+        with contextlib.suppress(Exception):
+            sys.stdout.flush()
+        with contextlib.suppress(Exception):
+            if sys.__stdout__ is not None:
+                sys.__stdout__.flush()
+        _flush_c_stdio()
+        if replaced is not None:
+            sys.stdout = previous
+            with contextlib.suppress(Exception):
+                replaced.close()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def _run_recording(module, args):
+    """``module.run(args)`` with fd 1 on stderr; returns (result, RangeWarning messages)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", RangeWarning)
+        with _stdout_to_stderr(getattr(args, "json", False)):
+            result = module.run(args)
+    messages = []
+    for w in caught:
+        if issubclass(w.category, RangeWarning):
+            text = _first_line(w.message)
+            if text not in messages:
+                messages.append(text)
+        else:  # any other warning is shown as Python would have shown it
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    return result, messages
+
+
 def main(argv=None):
     """Entry point of the ``biofilm`` console script."""
     argv = sys.argv[1:] if argv is None else list(argv)
+    # gfortran buffers its stdout unit when it is not a terminal and would flush it at exit, after
+    # fd 1 is restored; unbuffered, LSODA's messages leave while fd 1 points at stderr.
+    os.environ.setdefault("GFORTRAN_UNBUFFERED_PRECONNECTED", "y")
     command = next((a for a in argv if not a.startswith("-")), None)
     parser, modules = build_parser(only=command)
     args = parser.parse_args(argv)
@@ -130,7 +211,7 @@ def main(argv=None):
         parser.print_help(sys.stderr)
         return 2
     try:
-        result = modules[args.command].run(args)
+        result, warned = _run_recording(modules[args.command], args)
     except ValueError as exc:
         fail(_first_line(exc))
     except KeyboardInterrupt:
@@ -151,8 +232,12 @@ def main(argv=None):
         sys.stderr.write(f"error: {_os_message(exc)}\n" if rank == 0 else
                          f"error: rank {rank}: {_os_message(exc)}\n")
         return 2
+    for text in warned:
+        _say(f"warning: {text}")
     if _mpi_rank() == 0 and result is not None:
         result = jsonable(result)
+        if warned and isinstance(result, dict):
+            result["warnings"] = list(warned)
         if args.json:
             sys.stdout.write(json.dumps(result) + "\n")
         else:

@@ -9,6 +9,9 @@ From the shipped FEM energy table:
    (eta = 2e12 Pa s / m) and the adhesin-less mutant (eta = 0) at 1e3 and 1e4 cells
    (``contact_angle_vs_agarose.csv``/``.png``);
 3. a short summary table on stdout (suppressed by ``--json``, which prints the summary dict).
+
+The four files appear together or not at all (:func:`biofilm.files.transaction`); the folder and
+its files are checked for writability before anything is computed.
 """
 
 import os
@@ -18,6 +21,7 @@ import time
 import numpy as np
 
 from biofilm import validate
+from biofilm.files import check_folder, check_target, make_folder, transaction
 
 TABLE_PERCENTS = (0.1, 0.2, 0.5, 1.0, 2.0, 3.0)
 
@@ -41,15 +45,27 @@ def _summary_table(sweep_table):
 
 def run(args):
     """Run the main job; returns a summary dict (file names, counts, timings)."""
-    from continuum.model import parameters, regimes
-    from continuum.model.agarose import AGAROSE_RANGE, contact_angle_sweep, plot_contact_angle, write_sweep_csv
+    from continuum.model import regimes
     from continuum.model.energy_function import load_default
 
-    n = validate.integer("n", args.n, minimum=2)
-    n_c = validate.integer("n-agarose", args.n_agarose, minimum=2)
+    n = validate.integer("--n", args.n, minimum=2, maximum=regimes.MAX_N)
+    n_c = validate.integer("--n-agarose", args.n_agarose, minimum=2, maximum=1000)
+    check_folder(args.out_dir, "--out-dir")
+    names = ("regime_map.csv", "regime_map.png", "contact_angle_vs_agarose.csv",
+             "contact_angle_vs_agarose.png")
+    for name in names:
+        check_target(os.path.join(args.out_dir, name), "--out-dir")
     t0 = time.perf_counter()
     ef = load_default()
-    os.makedirs(args.out_dir, exist_ok=True)
+    with transaction():  # the four files together, or none of them
+        make_folder(args.out_dir)
+        return _main_job(args, ef, n, n_c, t0)
+
+
+def _main_job(args, ef, n, n_c, t0):
+    from continuum.model import parameters, regimes
+    from continuum.model.agarose import AGAROSE_RANGE, contact_angle_sweep, plot_contact_angle, write_sweep_csv
+
     V_f = parameters.cells_to_volume(parameters.MATURE_CELLS) / parameters.R_I_SEED**3
 
     # 1. regime map at the seed's range, the wild type's path overlaid
