@@ -93,6 +93,38 @@ def _walk(problem, x):
     return state, iterations + state.newton_iterations
 
 
+def _schedule(meshes, size):
+    """Rank of each mesh: longest path first onto the least loaded rank (cost ~ cells a path)."""
+    cost = {name: cell_count(kw["level"], kw.get("R_out", DEFAULT_R_OUT),
+                             kw.get("cells_per_quarter", CELLS_PER_QUARTER), kw.get("xi_cells"))
+            for name, kw in meshes.items()}
+    loads, owner = [0] * size, {}
+    for name in sorted(meshes, key=lambda k: -cost[k]):
+        rank = loads.index(min(loads))
+        owner[name] = rank
+        loads[rank] += cost[name]
+    return owner
+
+
+def _solve(name, kwargs, x, nu, save_fields):
+    """f, p, F, h and Newton iterations at x on one mesh, on this rank alone (COMM_SELF)."""
+    problem = Blister(nu=nu, comm=MPI.COMM_SELF, **kwargs)
+    try:
+        state, iterations = _walk(problem, x)
+        if name == "fine" and save_fields:
+            from continuum.fem import _dolfinx as dfx
+
+            os.makedirs(save_fields, exist_ok=True)
+            u = problem.w.sub(0).collapse()
+            q = problem.w.sub(1).collapse()
+            u.name, q.name = "displacement", "pressure"
+            dfx.write_fields(os.path.join(save_fields, "blister.pvd"), problem.mesh,
+                             {"displacement": u, "pressure": q})
+    finally:
+        problem.destroy()
+    return {"f": state.f, "p": state.p, "F": state.F, "h": state.h, "newton_iterations": iterations}
+
+
 def energy(x, nu=0.5, level=DEFAULT_LEVEL, save_fields=None, comm=MPI.COMM_WORLD):
     """f, p, F, h at x on ``level`` with err_f (module docstring); optionally write the fields.
 
@@ -115,21 +147,25 @@ def energy(x, nu=0.5, level=DEFAULT_LEVEL, save_fields=None, comm=MPI.COMM_WORLD
     nu = check_nu(nu)
     level = check_level(level)
     t0 = time.perf_counter()
-    states, iterations, meshes = {}, {}, _meshes(level)
+    meshes = _meshes(level)
+    owner = _schedule(meshes, comm.size)
+    local, failure = {}, None
     for name, kwargs in meshes.items():
-        problem = Blister(nu=nu, comm=comm, **kwargs)
-        states[name], iterations[name] = _walk(problem, x)
-        if name == "fine" and save_fields:
-            from continuum.fem import _dolfinx as dfx
-
-            os.makedirs(save_fields, exist_ok=True)
-            u = problem.w.sub(0).collapse()
-            q = problem.w.sub(1).collapse()
-            u.name, q.name = "displacement", "pressure"
-            dfx.write_fields(os.path.join(save_fields, "blister.pvd"), problem.mesh,
-                             {"displacement": u, "pressure": q})
-        problem.destroy()
-    f = {name: s.f for name, s in states.items()}
+        if owner[name] != comm.rank:
+            continue
+        try:
+            local[name] = _solve(name, kwargs, x, nu, save_fields)
+        except SolverError as exc:  # reported on every rank below (the others wait in allgather)
+            failure = f"{name} mesh ({kwargs}): {exc}"
+            break
+    gathered = comm.allgather((local, failure))
+    failures = [fail for _, fail in gathered if fail]
+    if failures:
+        raise SolverError(failures[0])
+    states = {}
+    for part, _ in gathered:
+        states.update(part)
+    f = {name: states[name]["f"] for name in meshes}
     fine = states["fine"]
     n = CELLS_PER_QUARTER * 2**level
     richardson = abs(f["fine"] - f["coarse"]) / (2**ORDER - 1)
@@ -143,10 +179,10 @@ def energy(x, nu=0.5, level=DEFAULT_LEVEL, save_fields=None, comm=MPI.COMM_WORLD
     if not all(math.isfinite(v) for v in f.values()) or not (math.isfinite(err_f) and err_f > 0):
         raise SolverError(f"degenerate result at x = {x:g}, level {level}: f on the four meshes "
                           f"{[f[k] for k in meshes]}, err_f = {err_f!r} (an error bar must be > 0)")
-    return {"x": x, "f": fine.f, "p": fine.p, "F": fine.F, "h": fine.h, "err_f": err_f,
+    return {"x": x, "f": fine["f"], "p": fine["p"], "F": fine["F"], "h": fine["h"], "err_f": err_f,
             "err_disc": err_disc, "err_trunc": err_trunc, "err_f_method": ERR_F_METHOD,
             "nu": nu, "level": level, "cells_per_quarter": n, "R_out": DEFAULT_R_OUT,
-            "newton_iterations": iterations["fine"], "seconds": time.perf_counter() - t0,
+            "newton_iterations": fine["newton_iterations"], "seconds": time.perf_counter() - t0,
             "mpi_ranks": comm.size}
 
 

@@ -73,3 +73,15 @@ def test_error_bar_is_positive_and_honest_at_small_x(x):
     table = load_default()
     assert r["err_f"] > 0 and r["err_trunc"] > 0
     assert _honest(r, table), (r, table.f(x), table.err_f(x))
+
+
+@pytest.mark.mpi
+def test_mpirun_spreads_the_meshes_and_gives_the_serial_bits(run_cli):
+    # each rank solves whole meshes on its own (no partition), so the numbers are the serial ones
+    serial = run_cli("energy", "--x", "2", "--json")
+    parallel = run_cli("energy", "--x", "2", "--json", ranks=2)
+    assert serial[0] == 0 and parallel[0] == 0, (serial[2], parallel[2])
+    a, b = json.loads(serial[1]), json.loads(parallel[1])
+    assert b["mpi_ranks"] == 2
+    for key in ("f", "p", "F", "h", "err_f", "err_disc", "err_trunc"):
+        assert a[key] == b[key], key
