@@ -197,7 +197,8 @@ def check_launch():
     """Raise ``ValueError`` under a plain ``mpirun`` with several ranks (no shared pool)."""
     if _mpi_env_size() > 1 and pool_workers() == 0:
         raise ValueError("a sweep under mpirun needs mpi4py.futures: "
-                         "mpirun -n N python -m mpi4py.futures -m biofilm sweep ...")
+                         "mpirun -n N python -m mpi4py.futures -m biofilm sweep ... "
+                         "(or -m studies.<name>)")
 
 
 # ---------------------------------------------------------------------------------------- records
