@@ -238,11 +238,20 @@ def main(argv=None):
         result = jsonable(result)
         if warned and isinstance(result, dict):
             result["warnings"] = list(warned)
-        if args.json:
-            sys.stdout.write(json.dumps(result) + "\n")
-        else:
-            for key, value in result.items():
-                sys.stdout.write(f"{key}: {value}\n")
+        try:
+            if args.json:
+                sys.stdout.write(json.dumps(result) + "\n")
+            else:
+                for key, value in result.items():
+                    sys.stdout.write(f"{key}: {value}\n")
+            sys.stdout.flush()
+        except BrokenPipeError:
+            # the reader went away (`biofilm ... | head -c 10`): one line, not a traceback; stdout
+            # is pointed at /dev/null so the interpreter's final flush cannot fail again
+            with contextlib.suppress(OSError):
+                os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            sys.stderr.write("error: stdout: the reader closed the pipe\n")
+            return 2
     return 0
 
 

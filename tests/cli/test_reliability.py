@@ -326,3 +326,12 @@ def test_bad_input_under_mpirun_is_one_error_line(run_cli):
     assert code != 0 and out == ""
     errors = [line for line in err.splitlines() if line.startswith("error:")]
     assert errors == ["error: --n-M must be >= 1, got 0"]
+
+
+def test_a_closed_stdout_pipe_is_one_error_line_not_a_traceback():
+    proc = subprocess.Popen([sys.executable, "-m", "biofilm", "predict", "--agarose", "0.5",
+                             "--json"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # closed long before the prediction is printed
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 2
+    assert err.splitlines() == ["error: stdout: the reader closed the pipe"], err
