@@ -61,7 +61,10 @@ def agarose_modulus(percent):
     """
     percent = validate.in_range("agarose percent", percent, 0.0, 100.0, lo_open=True, hi_open=True)
     c = percent / 100.0
-    return 10.0 ** (AGAROSE_SLOPE * math.log10(c) + AGAROSE_INTERCEPT)
+    mu = 10.0 ** (AGAROSE_SLOPE * math.log10(c) + AGAROSE_INTERCEPT)
+    if mu <= 0.0:
+        raise ValueError(f"agarose percent = {percent!r} gives mu = 0 Pa (below floating point)")
+    return mu
 
 
 def friction_number(eta, g, r_i, Gamma):
@@ -195,16 +198,24 @@ def predict(agarose_percent, eta=ETA_WILD_TYPE, *, volume=None, cells=None, g=G_
     else:
         volume = validate.positive("volume", volume)
     params = PhysicalParameters.from_agarose(agarose_percent, eta=eta, g=g, r_i=r_i, Gamma=Gamma)
-    V_tilde = params.to_dimensionless_volume(volume)
+    inputs = (f"(agarose {agarose_percent!r} %, eta {eta!r}, g {g!r}, r_i {r_i!r}, "
+              f"Gamma {Gamma!r}, volume {volume!r} m^3)")
+    try:
+        V_tilde = params.to_dimensionless_volume(volume)
+        H, M = params.H, params.M
+    except (OverflowError, ZeroDivisionError):
+        raise ValueError(f"the inputs give H, M or V / r_i^3 beyond floating point {inputs}") from None
     if V_tilde <= growth.DEFAULT_V0:
         raise ValueError(f"volume must exceed V0 = {growth.DEFAULT_V0:g} r_i^3, got {volume!r} m^3")
     if not V_tilde <= growth.V_MAX_LIMIT:
         raise ValueError(f"volume / r_i^3 must be <= {growth.V_MAX_LIMIT:g}, got {V_tilde:.4g} "
-                         f"(volume {volume!r} m^3, r_i {r_i!r} m)")
-    for name, value, top in (("H = eta g r_i^2 / (4 Gamma)", params.H, growth.H_MAX),
-                             ("M = 3 mu r_i / (2 pi Gamma)", params.M, growth.M_MAX)):
+                         f"{inputs}")
+    for name, value, top in (("H = eta g r_i^2 / (4 Gamma)", H, growth.H_MAX),
+                             ("M = 3 mu r_i / (2 pi Gamma)", M, growth.M_MAX)):
         if not value <= top:
-            raise ValueError(f"{name} must be <= {top:g}, got {value:.4g}")
+            raise ValueError(f"{name} must be <= {top:g}, got {value:.4g} {inputs}")
+    if not M > 0.0:
+        raise ValueError(f"M = 3 mu r_i / (2 pi Gamma) must be > 0, got {M!r} {inputs}")
     validate.warn_outside("agarose percent", agarose_percent, *AGAROSE_CALIBRATED,
                           "the agarose rheology's calibrated range")
     traj = growth.integrate(params.H, params.M, V_tilde, method=method, ef=ef)

@@ -264,6 +264,10 @@ def test_run_leaves_none_of_its_files_when_the_last_one_fails(tmp_path):
     (["regime-map", "--M-max", "1e308"], "--M-max must be <= 1e+12"),
     (["regime-map", "--n-H", "100000"], "--n-H must be <= 1000"),
     (["predict", "--agarose", "0.5", "--cells", "1e308"], "volume / r_i^3 must be <= 1e+30"),
+    (["predict", "--agarose", "0.5", "--r-i", "1e-308"], "the inputs give H, M or V / r_i^3 beyond"),
+    (["predict", "--agarose", "0.5", "--r-i", "1e308"], "the inputs give H, M or V / r_i^3 beyond"),
+    (["predict", "--agarose", "0.5", "--Gamma", "1e308"], "M = 3 mu r_i / (2 pi Gamma) must be > 0"),
+    (["predict", "--agarose", "1e-300"], "agarose percent = 1e-300 gives mu = 0"),
 ])
 def test_huge_inputs_are_one_error_line_naming_the_option(run_cli, argv, message):
     line = _one_error(*run_cli(*argv, "--json"))
