@@ -58,7 +58,7 @@ def max_level():
 def check_x(x):
     """x > 0 inside [X_MIN, X_MAX] (ValueError otherwise)."""
     x = validate.positive("x", x)
-    if not X_MIN <= x <= X_MAX:
+    if not X_MIN * (1 - 1e-12) <= x <= X_MAX * (1 + 1e-12):  # the table's own ends, to rounding
         raise ValueError(f"x must lie in [{X_MIN:g}, {X_MAX:g}] (the FEM range of the shipped table; "
                          f"beyond it use continuum.model.energy_function), got {x!r}")
     return x
@@ -83,14 +83,17 @@ def _meshes(level):
             "far": {"level": 0, "cells_per_quarter": n_coarse, "xi_cells": xi_far, "R_out": R_far}}
 
 
-def _walk(problem, x):
-    """Solve at x along 0 -> min(x, START_X) -> x; the State and the Newton iterations of the path."""
-    iterations = 0
-    if x > START_X:
+def _walk(problem, xs):
+    """Solve at each sorted x along 0 -> min(x_0, START_X) -> x_0 -> x_1 ...; (State, iterations) each."""
+    out, iterations = [], 0
+    if xs[0] > START_X:
         state, _ = problem.solve_to(START_X)
         iterations += state.newton_iterations
-    state, _ = problem.solve_to(x)
-    return state, iterations + state.newton_iterations
+    for x in xs:
+        state, _ = problem.solve_to(x)
+        out.append((state, iterations + state.newton_iterations))
+        iterations = 0
+    return out
 
 
 def _schedule(meshes, size):
@@ -106,11 +109,11 @@ def _schedule(meshes, size):
     return owner
 
 
-def _solve(name, kwargs, x, nu, save_fields):
-    """f, p, F, h and Newton iterations at x on one mesh, on this rank alone (COMM_SELF)."""
+def _solve(name, kwargs, xs, nu, save_fields):
+    """f, p, F, h and Newton iterations at each x on one mesh, on this rank alone (COMM_SELF)."""
     problem = Blister(nu=nu, comm=MPI.COMM_SELF, **kwargs)
     try:
-        state, iterations = _walk(problem, x)
+        walked = _walk(problem, xs)
         if name == "fine" and save_fields:
             from continuum.fem import _dolfinx as dfx
 
@@ -122,7 +125,7 @@ def _solve(name, kwargs, x, nu, save_fields):
                              {"displacement": u, "pressure": q})
     finally:
         problem.destroy()
-    return {"f": state.f, "p": state.p, "F": state.F, "h": state.h, "newton_iterations": iterations}
+    return [{"f": s.f, "p": s.p, "F": s.F, "h": s.h, "newton_iterations": it} for s, it in walked]
 
 
 def energy(x, nu=0.5, level=DEFAULT_LEVEL, save_fields=None, comm=MPI.COMM_WORLD):
@@ -138,12 +141,22 @@ def energy(x, nu=0.5, level=DEFAULT_LEVEL, save_fields=None, comm=MPI.COMM_WORLD
         Refinement level, 1 ... :func:`max_level` (level - 1 and two other meshes are solved too,
         for the error bar).
     save_fields : str or None
-        Directory for ``blister.pvd`` (displacement and pressure, ParaView-readable VTK).
+        Directory for ``blister.pvd`` (displacement and pressure at x, ParaView-readable VTK).
 
     Raises ValueError for bad input (before anything is computed) and SolverError when a mesh does
     not reach x or the error bar comes out zero or not finite.
     """
-    x = check_x(x)
+    return energy_path([x], nu, level, save_fields, comm)[0]
+
+
+def energy_path(xs, nu=0.5, level=DEFAULT_LEVEL, save_fields=None, comm=MPI.COMM_WORLD):
+    """:func:`energy` at each of the x values (sorted), every mesh walked once through all of them.
+
+    ``save_fields`` writes the fields at the largest x. Returns one dict per x, in increasing x.
+    """
+    xs = sorted(check_x(x) for x in xs)
+    if not xs:
+        raise ValueError("energy_path needs at least one x")
     nu = check_nu(nu)
     level = check_level(level)
     t0 = time.perf_counter()
@@ -154,7 +167,7 @@ def energy(x, nu=0.5, level=DEFAULT_LEVEL, save_fields=None, comm=MPI.COMM_WORLD
         if owner[name] != comm.rank:
             continue
         try:
-            local[name] = _solve(name, kwargs, x, nu, save_fields)
+            local[name] = _solve(name, kwargs, xs, nu, save_fields)
         except SolverError as exc:  # reported on every rank below (the others wait in allgather)
             failure = f"{name} mesh ({kwargs}): {exc}"
             break
@@ -162,9 +175,16 @@ def energy(x, nu=0.5, level=DEFAULT_LEVEL, save_fields=None, comm=MPI.COMM_WORLD
     failures = [fail for _, fail in gathered if fail]
     if failures:
         raise SolverError(failures[0])
-    states = {}
+    paths = {}
     for part, _ in gathered:
-        states.update(part)
+        paths.update(part)
+    seconds = time.perf_counter() - t0
+    return [_result(x, {name: paths[name][i] for name in meshes}, meshes, nu, level, seconds,
+                    comm.size) for i, x in enumerate(xs)]
+
+
+def _result(x, states, meshes, nu, level, seconds, ranks):
+    """The JSON result at x from the four meshes' states (err_f as in the module docstring)."""
     f = {name: states[name]["f"] for name in meshes}
     fine = states["fine"]
     n = CELLS_PER_QUARTER * 2**level
@@ -182,8 +202,7 @@ def energy(x, nu=0.5, level=DEFAULT_LEVEL, save_fields=None, comm=MPI.COMM_WORLD
     return {"x": x, "f": fine["f"], "p": fine["p"], "F": fine["F"], "h": fine["h"], "err_f": err_f,
             "err_disc": err_disc, "err_trunc": err_trunc, "err_f_method": ERR_F_METHOD,
             "nu": nu, "level": level, "cells_per_quarter": n, "R_out": DEFAULT_R_OUT,
-            "newton_iterations": fine["newton_iterations"], "seconds": time.perf_counter() - t0,
-            "mpi_ranks": comm.size}
+            "newton_iterations": fine["newton_iterations"], "seconds": seconds, "mpi_ranks": ranks}
 
 
 def configure(parser):

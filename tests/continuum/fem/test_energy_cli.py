@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from biofilm.cli.energy import X_MAX, X_MIN, energy, max_level
+from biofilm.cli.energy import X_MAX, X_MIN, energy, energy_path, max_level
 from continuum.model.energy_function import load_default
 
 
@@ -73,6 +73,24 @@ def test_error_bar_is_positive_and_honest_at_small_x(x):
     table = load_default()
     assert r["err_f"] > 0 and r["err_trunc"] > 0
     assert _honest(r, table), (r, table.f(x), table.err_f(x))
+
+
+def test_every_fem_row_of_the_table_is_within_the_combined_bars():
+    # the four meshes walked once through the table's 71 FEM rows (1e-4 ... 1e3): measured worst
+    # |f - f_table| / (err_f + err_f_table) = 1.02 (x = 0.06), so 0.51 of the bound asserted here;
+    # err_f / f between 3.6e-4 and 1.9e-3
+    table = load_default()
+    rows = [float(x) for x in table.x_table if x <= X_MAX]  # the rows with source=fem
+    results = energy_path(rows)
+    ratios = [abs(r["f"] - table.f(r["x"])) / (r["err_f"] + table.err_f(r["x"])) for r in results]
+    worst = max(range(len(ratios)), key=ratios.__getitem__)
+    print(f"worst |f - f_table| / (err_f + err_table) = {ratios[worst]:.3f} at x = {rows[worst]:.4g}; "
+          f"err_f / f in [{min(r['err_f'] / r['f'] for r in results):.2e}, "
+          f"{max(r['err_f'] / r['f'] for r in results):.2e}]")
+    assert len(results) == 71
+    assert all(r["err_f"] > 0 for r in results)
+    assert ratios[worst] <= 2.0
+    assert max(r["err_f"] / r["f"] for r in results) < 4e-3  # a bar that still says something
 
 
 @pytest.mark.mpi
