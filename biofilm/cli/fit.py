@@ -14,6 +14,11 @@ from biofilm.files import check_folder, check_target
 from continuum.model import fit, parameters
 
 
+#: Upper bounds of the counts (each refit or start costs about 0.1-1 s on a 50-biofilm data set).
+MAX_STARTS = 1000
+MAX_BOOTSTRAP = 10000
+
+
 def parse_groups(text):
     """``NAME[:ETA],...`` -> {name: fixed eta or None (free)}; ETA ``0``/``frictionless`` -> 0.
 
@@ -83,8 +88,8 @@ def configure(parser):
 def run(args):
     """Validate, fit, write the three files; return the summary of :func:`continuum.model.fit.summary`."""
     groups = parse_groups(args.groups)
-    validate.integer("--bootstrap", args.bootstrap, minimum=0)
-    validate.integer("--starts", args.starts, minimum=1)
+    validate.integer("--bootstrap", args.bootstrap, minimum=0, maximum=MAX_BOOTSTRAP)
+    validate.integer("--starts", args.starts, minimum=1, maximum=MAX_STARTS)
     validate.positive("--sigma-deg", args.sigma_deg)
     validate.positive("--sigma-radius-rel", args.sigma_radius_rel)
     validate.positive("--g", args.g)

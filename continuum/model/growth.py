@@ -74,6 +74,10 @@ ATOL_RANGE = (1e-14, 1e-3)
 #: and H = 1e12 is thirteen decades above the wild type's 0.1.
 M_MAX = 1e12
 H_MAX = 1e12
+#: Smallest accepted M (its onset V* ~ 2e23 is still finite) and start volume V0 (42 decades below
+#: V_MAX_LIMIT: the output grid stays finite).
+M_MIN = 1e-12
+V0_MIN = 1e-12
 #: Largest accepted final volume (units of r_i^3): thirty decades, far beyond any biofilm (1e4 cells
 #: at r_i = 5 um is V = 1.7e3), and small enough that ln V, V / r^3 and the output grid stay finite.
 V_MAX_LIMIT = 1e30
@@ -255,8 +259,8 @@ class Trajectory:
 
 # --------------------------------------------------------------------------- integrators
 def check_inputs(H, M, V_max, V0=DEFAULT_V0, method="adaptive", *, names=None):
-    """Validate the model inputs; returns floats (0 <= H <= H_MAX, 0 < M <= M_MAX,
-    0 < V0 < V_max <= V_MAX_LIMIT).
+    """Validate the model inputs; returns floats (0 <= H <= H_MAX, M_MIN <= M <= M_MAX,
+    V0_MIN <= V0 < V_max <= V_MAX_LIMIT).
 
     ``names`` maps ``"H"``, ``"M"``, ``"V_max"``, ``"V0"`` onto the names the messages use (the
     CLI passes its options, ``--V-max``, ...).
@@ -265,6 +269,9 @@ def check_inputs(H, M, V_max, V0=DEFAULT_V0, method="adaptive", *, names=None):
     H = validate.at_most(n["H"], validate.non_negative(n["H"], H), H_MAX)
     M = validate.at_most(n["M"], validate.positive(n["M"], M), M_MAX)
     V0 = validate.positive(n["V0"], V0)
+    for name, value, bottom in ((n["M"], M, M_MIN), (n["V0"], V0, V0_MIN)):
+        if value < bottom:
+            raise ValueError(f"{name} must be >= {bottom:g}, got {value!r}")
     V_max = validate.at_most(n["V_max"], validate.finite(n["V_max"], V_max), V_MAX_LIMIT)
     if V_max <= V0:
         raise ValueError(f"{n['V_max']} must be > {n['V0']} = {V0!r}, got {V_max!r}")
@@ -316,8 +323,8 @@ def integrate(H, M, V_max, method="adaptive", *, V0=DEFAULT_V0, ef=None, rtol=DE
     Raises
     ------
     ValueError
-        H < 0, M <= 0, V_max <= V0, non-finite input, unknown method; H > H_MAX, M > M_MAX,
-        V_max > V_MAX_LIMIT; rtol or atol outside RTOL_RANGE, ATOL_RANGE; steps_per_decade
+        H < 0, M <= 0, V_max <= V0, non-finite input, unknown method; H > H_MAX, M outside
+        [M_MIN, M_MAX], V0 < V0_MIN, V_max > V_MAX_LIMIT; rtol or atol outside RTOL_RANGE, ATOL_RANGE; steps_per_decade
         outside [1, STEPS_PER_DECADE_MAX].
 
     Warns

@@ -20,8 +20,8 @@ import numpy as np
 from biofilm import validate
 from biofilm.errors import SolverError
 from continuum.model.energy_function import F_dF_kernel, load_default
-from continuum.model.growth import (ATOL_RANGE, DEFAULT_V0, H_MAX, M_MAX, RTOL_RANGE, V_MAX_LIMIT,
-                                    contact_angle)
+from continuum.model.growth import (ATOL_RANGE, DEFAULT_V0, H_MAX, M_MAX, M_MIN, RTOL_RANGE,
+                                    V_MAX_LIMIT, contact_angle)
 from continuum.model.regimes import (CAVITATION, REGIMES, classify, friction_fraction,
                                      regime_code)
 
@@ -217,16 +217,20 @@ _AXIS_MAX = {"M": M_MAX, "H": H_MAX}
 
 
 def grid_axis(name, lo, hi, n, *, names=None):
-    """Log-spaced axis with validation (0 < lo < hi <= M_MAX or H_MAX, 1 <= n <= MAX_N; n == 1
-    allows lo == hi).
+    """Log-spaced axis with validation (0 < lo < hi <= M_MAX or H_MAX, M >= M_MIN,
+    1 <= n <= MAX_N; n == 1 allows lo == hi).
 
     ``names`` = (name of lo, name of hi, name of n) for the messages (the CLI's options).
     """
     lo_name, hi_name, n_name = names or (f"{name} minimum", f"{name} maximum",
                                          f"number of {name} values")
     top = _AXIS_MAX.get(name, math.inf)
+    bottom = M_MIN if name == "M" else 0.0
     lo = validate.at_most(lo_name, validate.positive(lo_name, lo), top)
     hi = validate.at_most(hi_name, validate.positive(hi_name, hi), top)
+    for label, value in ((lo_name, lo), (hi_name, hi)):
+        if value < bottom:
+            raise ValueError(f"{label} must be >= {bottom:g}, got {value!r}")
     n = validate.integer(n_name, n, minimum=1, maximum=MAX_N)
     if n == 1:
         return np.array([lo])
