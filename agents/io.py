@@ -2,19 +2,32 @@
 
 Every file goes through :mod:`biofilm.files`: written under a temporary name in the same directory,
 flushed and moved into place with ``os.replace``, so an interrupted run (even SIGKILL) leaves either
-the previous or the new file, never half of one.
+the previous or the new file, never half of one. A checkpoint that is nonetheless damaged (truncated
+by a full disk, copied in part, not a checkpoint at all) is refused with a ``ValueError`` naming it.
 """
 
 import csv
 import io
 import json
+import os
+import re
+import zipfile
 
 import numpy as np
 
-from biofilm.files import atomic_open, atomic_path, write_npz_atomic
+from biofilm.files import TEMP_PREFIX, atomic_open, atomic_path, write_npz_atomic
 
 CHECKPOINT = "checkpoint.npz"
 SERIES = "observables.csv"
+FIGURE = "colony.png"
+SNAPSHOTS = "snapshots"
+# the files a run writes in its directory (snapshots/ holds cells_<tag>.vtu and gel_<tag>.vtu)
+RUN_FILES = (CHECKPOINT, SERIES, FIGURE)
+_SNAPSHOT_NAME = re.compile(r"(cells|gel)_(g\d\d|final)\.vtu")
+_CELL_ARRAYS = ("cell_pos", "cell_ori", "cell_length", "cell_birth_length", "cell_rate",
+                "cell_generation")
+_META_KEYS = ("params", "generations", "seed", "checkpoint_every", "output_interval",
+              "freeze_every", "rng", "clock", "seconds", "snap_generation", "rkc")
 
 
 def save_checkpoint(path, arrays, meta):
@@ -25,11 +38,78 @@ def save_checkpoint(path, arrays, meta):
 
 
 def load_checkpoint(path):
-    """Inverse of :func:`save_checkpoint`: (arrays dict, meta dict)."""
-    with np.load(path) as data:
-        arrays = {k: data[k].copy() for k in data.files if k != "meta_json"}
-        meta = json.loads(bytes(data["meta_json"]).decode())
+    """Inverse of :func:`save_checkpoint`: (arrays dict, meta dict).
+
+    A file that cannot be opened raises ``OSError``; one that opens but is not a whole checkpoint of
+    this package (not a zip archive, a truncated member, no metadata, missing or inconsistent cell
+    arrays) raises ``ValueError`` naming ``path``.
+    """
+    path = os.fspath(path)
+    with open(path, "rb"):  # a missing or unreadable file stays an OSError
+        pass
+    if not zipfile.is_zipfile(path):
+        raise ValueError(f"{path}: damaged checkpoint (not a zip archive: truncated, or not a "
+                         "checkpoint of biofilm agents)")
+    try:
+        with np.load(path) as data:
+            if "meta_json" not in data.files:
+                raise ValueError("no meta_json member")
+            arrays = {k: data[k].copy() for k in data.files if k != "meta_json"}
+            meta = json.loads(bytes(data["meta_json"]).decode())
+        _check_contents(arrays, meta)
+    except OSError:
+        raise
+    except Exception as exc:  # BadZipFile, zlib/EOF errors of a cut member, bad JSON, bad shapes
+        reason = str(exc).splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ValueError(f"{path}: damaged checkpoint ({reason})") from None
     return arrays, meta
+
+
+def _check_contents(arrays, meta):
+    if not isinstance(meta, dict):
+        raise ValueError("metadata is not a dict")
+    missing = [k for k in _META_KEYS if k not in meta] + [k for k in _CELL_ARRAYS if k not in arrays]
+    if missing:
+        raise ValueError(f"missing {', '.join(missing)}")
+    n = len(arrays["cell_length"])
+    for k in _CELL_ARRAYS:
+        shape = (n, 3) if k in ("cell_pos", "cell_ori") else (n,)
+        if arrays[k].shape != shape:
+            raise ValueError(f"{k} has shape {arrays[k].shape}, expected {shape}")
+    if "gel_pos" in arrays and "lattice" not in meta:
+        raise ValueError("gel arrays without lattice metadata")
+
+
+def run_entries(out):
+    """(own, foreign): the paths in ``out`` that a run writes, and every other entry.
+
+    Own: ``checkpoint.npz``, ``observables.csv``, ``colony.png``, ``snapshots/{cells,gel}_<tag>.vtu``
+    and leftover temporary files of an interrupted write (``.tmp-*``). Foreign: anything else, the
+    ``snapshots`` folder included if it is not a folder.
+    """
+    own, foreign = [], []
+    for name in sorted(os.listdir(out)):
+        path = os.path.join(out, name)
+        if name in RUN_FILES or name.startswith(TEMP_PREFIX):
+            (own if os.path.isfile(path) or os.path.islink(path) else foreign).append(path)
+        elif name == SNAPSHOTS and os.path.isdir(path) and not os.path.islink(path):
+            for sub in sorted(os.listdir(path)):
+                spath = os.path.join(path, sub)
+                mine = _SNAPSHOT_NAME.fullmatch(sub) or sub.startswith(TEMP_PREFIX)
+                (own if mine and os.path.isfile(spath) else foreign).append(spath)
+        else:
+            foreign.append(path)
+    return own, foreign
+
+
+def remove_run_files(out):
+    """Delete the run files of ``out`` (:func:`run_entries`), and ``snapshots/`` once empty."""
+    own, _ = run_entries(out)
+    for path in own:
+        os.unlink(path)
+    folder = os.path.join(out, SNAPSHOTS)
+    if os.path.isdir(folder) and not os.listdir(folder):
+        os.rmdir(folder)
 
 
 def write_series(path, rows):

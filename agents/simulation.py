@@ -6,7 +6,14 @@ control"): mechanics (a step of the stepper that ``AgentParams.integrator`` pick
 itself, or Heun-Euler, whose rejected attempts this loop retries) -> growth over dt -> divisions
 (the neighbour lists carried over, :meth:`agents.dynamics.Dynamics.divided`) -> gel-glass
 debonding -> (every ``freeze_every`` steps) release of frozen gel particles near cells ->
-observables when ``t`` passes the next output time -> checkpoint every ``checkpoint_every`` steps.
+observables when ``t`` passes the next output time -> checkpoint every ``checkpoint_every`` steps
+or ``checkpoint_seconds`` of wall time, whichever comes first.
+
+End of a run with an output directory: a checkpoint of the end state, then the last row of the
+observables and the final files (CSV, snapshots, figure), then a checkpoint marked ``finished``. A
+run killed between the two checkpoints resumes at the end state and writes the last row once; a
+finished run resumed changes nothing (it only writes a final file that is missing), unless it is
+extended to more generations.
 """
 
 import math
@@ -20,7 +27,7 @@ from numpy.random import PCG64, Generator
 
 from agents import io
 from agents.dynamics import Dynamics
-from agents.gel import GelLattice, build_gel, near_cells
+from agents.gel import GelLattice, build_gel, expected_colony_radius, near_cells
 from agents.growth import divide, draw_rate, grow, grown_lengths, ready_to_divide
 from agents.integrate import ChebyshevStepper, HeunStepper
 from agents.observables import measure
@@ -46,7 +53,10 @@ class Simulation:
     out : str or None
         Output directory (checkpoints, CSV, VTU snapshots, figure); None writes nothing.
     checkpoint_every : int
-        Accepted steps between checkpoints (a killed run loses at most this many).
+        Accepted steps between checkpoints (1 to 10**9).
+    checkpoint_seconds : float
+        Wall-clock seconds after which a checkpoint is written even if ``checkpoint_every`` steps
+        have not passed (0 < s <= 86400): a killed run loses at most this much work.
     output_interval : float
         Simulated hours between rows of the observables time series.
     freeze_every : int
@@ -56,15 +66,16 @@ class Simulation:
     """
 
     def __init__(self, params=None, generations=10, seed=0, out=None, checkpoint_every=2000,
-                 output_interval=0.25, freeze_every=10, progress=False, snapshots=True):
+                 output_interval=0.25, freeze_every=10, progress=False, snapshots=True,
+                 checkpoint_seconds=60.0):
         from biofilm import validate
 
         self.params = (params or AgentParams()).validate()
-        self.generations = validate.integer("generations", generations, minimum=0)
-        if self.generations > 16:
-            raise ValueError(f"generations must be <= 16, got {generations}")
+        self.generations = check_generations(generations)
         self.seed = validate.integer("seed", seed, minimum=0)
-        self.checkpoint_every = validate.integer("checkpoint_every", checkpoint_every, minimum=1)
+        self.checkpoint_every = check_checkpoint_every(checkpoint_every)
+        self.checkpoint_seconds = check_checkpoint_seconds(checkpoint_seconds)
+        self.finished = False
         self.output_interval = validate.positive("output_interval", output_interval)
         self.freeze_every = validate.integer("freeze_every", freeze_every, minimum=1)
         self.out = out
@@ -186,14 +197,21 @@ class Simulation:
 
         ``max_seconds`` / ``max_steps`` stop early *without* the final checkpoint and outputs, exactly
         as if the process had been killed there (used to test ``resume``); the summary is returned.
+        A finished run (resumed from its last checkpoint) only writes the final files that are
+        missing and returns its summary.
         """
         from tqdm import tqdm
 
+        if self.finished:
+            if self.out:
+                self._write_final_files(missing_only=True)
+            return self.summary(self.clock.series[-1])
         if self.out:
             os.makedirs(self.out, exist_ok=True)
         bar = tqdm(total=self.target_cells, initial=self.cells.n, file=sys.stderr, unit="cells",
                    disable=not self.progress, dynamic_ncols=True)
         start = time.perf_counter()
+        last_checkpoint = start
         base_seconds = self.seconds
         try:
             while not self.done():
@@ -205,9 +223,11 @@ class Simulation:
                 if self.cells.n != n_before:
                     bar.update(min(self.cells.n, self.target_cells) - bar.n)
                     self._maybe_snapshot()
-                if self.out and self.clock.steps % self.checkpoint_every == 0:
+                if self.out and (self.clock.steps % self.checkpoint_every == 0 or
+                                 time.perf_counter() - last_checkpoint >= self.checkpoint_seconds):
                     self.seconds = base_seconds + time.perf_counter() - start
                     self.checkpoint()
+                    last_checkpoint = time.perf_counter()
                 if ((max_seconds is not None and time.perf_counter() - start > max_seconds)
                         or (max_steps is not None and self.clock.steps >= max_steps)):
                     bar.close()
@@ -216,20 +236,65 @@ class Simulation:
         finally:
             bar.close()
         self.seconds = base_seconds + time.perf_counter() - start
+        if self.out:
+            self.checkpoint()  # the end state without its last row: a kill from here resumes here
         final = self.observe()
         self.clock.series.append(final)
+        self.finished = True
         if self.out:
-            self.checkpoint()
-            io.write_series(os.path.join(self.out, io.SERIES), self.clock.series)
+            self._write_final_files()
+            self.checkpoint()  # marked finished: resuming it changes nothing
+        return self.summary(final)
+
+    def _write_final_files(self, missing_only=False):
+        """observables.csv, the final snapshots and colony.png (with ``missing_only``: those absent)."""
+        def wanted(path):
+            return not (missing_only and os.path.exists(path))
+
+        path = os.path.join(self.out, io.SERIES)
+        if wanted(path):
+            io.write_series(path, self.clock.series)
+        folder = os.path.join(self.out, io.SNAPSHOTS)
+        names = ["cells_final.vtu"] + (["gel_final.vtu"] if self.gel is not None else [])
+        if self.snapshots and any(wanted(os.path.join(folder, n)) for n in names):
             self._snapshot("final")
+        path = os.path.join(self.out, io.FIGURE)
+        if wanted(path):
             try:
                 from agents.plotting import colony_figure
 
-                colony_figure(self.cells, self.params, os.path.join(self.out, "colony.png"),
-                              gel=self.gel, lattice=self.lattice)
+                colony_figure(self.cells, self.params, path, gel=self.gel, lattice=self.lattice)
             except ImportError:
                 pass
-        return self.summary(final)
+
+    def extend_to(self, generations):
+        """Raise the target to ``generations`` (a resumed run grown further); ValueError if smaller,
+        or if the gel box built for the old target is smaller than a new run's would be."""
+        generations = check_generations(generations)
+        if generations < self.generations:
+            raise ValueError(f"--generations {generations} is below the {self.generations} of the "
+                             f"run in {self.out}: a resumed run can only be extended")
+        if generations == self.generations:
+            return
+        if self.lattice is not None:
+            p = self.params
+            r_est = max(expected_colony_radius(2 ** generations, p), p.r_i)
+            needed = max(4, int(math.ceil(p.gel_box_factor * r_est / p.gel_spacing))) * p.gel_spacing
+            if needed > self.lattice.half_width + 1e-9 * p.gel_spacing:
+                limit = self.generations
+                while limit < 16:
+                    r_next = max(expected_colony_radius(2 ** (limit + 1), p), p.r_i)
+                    n_next = max(4, int(math.ceil(p.gel_box_factor * r_next / p.gel_spacing)))
+                    if n_next * p.gel_spacing > self.lattice.half_width + 1e-9 * p.gel_spacing:
+                        break
+                    limit += 1
+                raise ValueError(f"--generations {generations}: the gel of the run in {self.out} "
+                                 f"was built for {self.generations} generations and holds at most "
+                                 f"{limit}; start a new run")
+        self.generations = generations
+        if self.finished:  # the last row was taken at the old end, off the output grid
+            self.clock.series.pop()
+            self.finished = False
 
     def summary(self, final=None):
         final = final or self.observe()
@@ -280,7 +345,8 @@ class Simulation:
         """Write ``out/checkpoint.npz`` atomically."""
         meta = {"params": self.params.to_dict(), "generations": self.generations, "seed": self.seed,
                 "checkpoint_every": self.checkpoint_every, "output_interval": self.output_interval,
-                "freeze_every": self.freeze_every, "rng": self.rng.bit_generator.state,
+                "freeze_every": self.freeze_every, "checkpoint_seconds": self.checkpoint_seconds,
+                "finished": self.finished, "rng": self.rng.bit_generator.state,
                 "clock": {"t": self.clock.t, "dt": self.clock.dt, "steps": self.clock.steps,
                           "rejected": self.clock.rejected, "next_output": self.clock.next_output,
                           "series": self.clock.series},
@@ -292,17 +358,39 @@ class Simulation:
         io.save_checkpoint(os.path.join(self.out, io.CHECKPOINT), self.state_arrays(), meta)
 
     @classmethod
-    def resume(cls, out, progress=False, generations=None):
-        """Continue the run whose last checkpoint is in ``out``."""
+    def resume(cls, out, progress=False, generations=None, checkpoint_every=None,
+               checkpoint_seconds=None):
+        """Continue the run whose last checkpoint is in ``out``.
+
+        ``generations`` may extend the run (:meth:`extend_to`); ``checkpoint_every`` and
+        ``checkpoint_seconds`` replace the checkpoint's (they change no result). A missing
+        checkpoint, or a damaged one, raises ``ValueError`` naming it.
+        """
         path = os.path.join(out, io.CHECKPOINT)
         if not os.path.exists(path):
             raise ValueError(f"no checkpoint to resume in {out}")
         arrays, meta = io.load_checkpoint(path)
+        try:
+            sim = cls._from_checkpoint(arrays, meta, out, progress)
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
+            raise ValueError(f"{path}: damaged checkpoint ({type(exc).__name__}: {exc})") from None
+        if checkpoint_every is not None:
+            sim.checkpoint_every = check_checkpoint_every(checkpoint_every)
+        if checkpoint_seconds is not None:
+            sim.checkpoint_seconds = check_checkpoint_seconds(checkpoint_seconds)
+        if generations is not None:
+            sim.extend_to(generations)
+        return sim
+
+    @classmethod
+    def _from_checkpoint(cls, arrays, meta, out, progress):
         sim = cls.__new__(cls)
-        sim.params = AgentParams.from_dict(meta["params"])
-        sim.generations = meta["generations"] if generations is None else int(generations)
+        sim.params = AgentParams.from_dict(meta["params"]).validate()
+        sim.generations = check_generations(meta["generations"])
         sim.seed = meta["seed"]
         sim.checkpoint_every = meta["checkpoint_every"]
+        sim.checkpoint_seconds = meta.get("checkpoint_seconds", 60.0)
+        sim.finished = bool(meta.get("finished", False))
         sim.output_interval = meta["output_interval"]
         sim.freeze_every = meta["freeze_every"]
         sim.out = out
@@ -335,3 +423,30 @@ class Simulation:
         sim.seconds = meta["seconds"]
         sim._snap_generation = meta["snap_generation"]
         return sim
+
+
+def check_generations(generations):
+    """The number of generations as an int in 0..16 (ValueError otherwise)."""
+    from biofilm import validate
+
+    value = validate.integer("generations", generations, minimum=0)
+    if value > 16:
+        raise ValueError(f"generations must be <= 16, got {generations}")
+    return value
+
+
+def check_checkpoint_every(steps):
+    """Accepted steps between checkpoints as an int in 1..10**9 (ValueError otherwise)."""
+    from biofilm import validate
+
+    value = validate.integer("checkpoint-every", steps, minimum=1)
+    if value > 10 ** 9:
+        raise ValueError(f"checkpoint-every must be <= 1e9, got {steps}")
+    return value
+
+
+def check_checkpoint_seconds(seconds):
+    """Wall-clock seconds between checkpoints as a float in (0, 86400] (ValueError otherwise)."""
+    from biofilm import validate
+
+    return float(validate.in_range("checkpoint-seconds", seconds, 0.0, 86400.0, lo_open=True))

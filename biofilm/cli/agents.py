@@ -3,6 +3,10 @@
 Example: ``biofilm agents --generations 10 --seed 1 --out out/agents --json``. A progress bar goes to
 stderr; ``--resume`` continues from ``OUT/checkpoint.npz``. Bad parameters raise ValueError before
 anything is written (the top-level CLI prints ``error: ...`` and exits with status 2).
+
+Options whose default is ``None`` here are the ones a resumed run checks against its checkpoint: only
+an option the user typed counts, and one that differs from the run's value is refused (a resumed run
+keeps its seed and physics; ``--generations`` may only grow).
 """
 
 import os
@@ -12,33 +16,58 @@ from biofilm import validate
 from agents.params import AgentParams
 from agents.threads import set_threads
 
+DEFAULT_GENERATIONS = 10
+DEFAULT_SEED = 0
+DEFAULT_CHECKPOINT_EVERY = 2000
+DEFAULT_CHECKPOINT_SECONDS = 60.0
+# (AgentParams field, option) of the physical and numerical parameters stored in a checkpoint
+PHYSICS = (("gel_E", "--gel-stiffness"), ("eta", "--friction"), ("tolerance", "--tolerance"),
+           ("R_c", "--R-c"), ("E0", "--E0"), ("Ec", "--Ec"), ("dt_initial", "--dt"),
+           ("gel_freeze_distance", "--freeze-distance"))
+
 
 def configure(parser):
     """Add the options of the ``agents`` subcommand."""
     d = AgentParams()
-    parser.add_argument("--generations", type=float, default=10,
-                        help="stop at 2**G cells (integer, 0-16; default 10)")
-    parser.add_argument("--seed", type=float, default=0, help="random seed (default 0)")
-    parser.add_argument("--gel-stiffness", dest="gel_E", type=float, default=d.gel_E,
+    parser.add_argument("--generations", type=float, default=None,
+                        help=f"stop at 2**G cells (integer, 0-16; default {DEFAULT_GENERATIONS}); "
+                             "with --resume a larger G extends the run")
+    parser.add_argument("--seed", type=float, default=None,
+                        help=f"random seed (integer >= 0; default {DEFAULT_SEED})")
+    parser.add_argument("--gel-stiffness", dest="gel_E", type=float, default=None,
                         help=f"Young's modulus E of the particle gel in Pa (default {d.gel_E:g})")
-    parser.add_argument("--friction", dest="eta", type=float, default=d.eta,
+    parser.add_argument("--friction", dest="eta", type=float, default=None,
                         help=f"cell-glass friction eta in pN h/um^3 (default {d.eta:g}; "
                              "1 pN h/um^3 = 3.6e9 Pa s/m)")
     parser.add_argument("--no-gel", action="store_true", help="no confining gel")
-    parser.add_argument("--out", default=None, help="output directory (default: write nothing)")
-    parser.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.npz")
-    parser.add_argument("--checkpoint-every", type=float, default=2000,
-                        help="accepted steps between checkpoints (default 2000)")
-    parser.add_argument("--tolerance", type=float, default=d.tolerance,
+    parser.add_argument("--out", default=None,
+                        help="output directory (default: write nothing); a new run needs it empty "
+                             "or absent")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="start a new run in an OUT that holds an earlier run's files: they are "
+                             "deleted first (refused if OUT holds any other file)")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue from OUT/checkpoint.npz (a finished run: changes nothing); "
+                             "seed and physics options, if given, must equal the run's")
+    parser.add_argument("--checkpoint-every", type=float, default=None,
+                        help="accepted steps between checkpoints (integer, 1-1e9; default "
+                             f"{DEFAULT_CHECKPOINT_EVERY})")
+    parser.add_argument("--checkpoint-seconds", type=float, default=None,
+                        help="also checkpoint after this many seconds of wall time since the last "
+                             f"one (0 < S <= 86400; default {DEFAULT_CHECKPOINT_SECONDS:g}): a kill "
+                             "loses at most this much work")
+    parser.add_argument("--tolerance", type=float, default=None,
                         help=f"local error tolerance per step in um (default {d.tolerance:g})")
-    parser.add_argument("--R-c", dest="R_c", type=float, default=d.R_c,
+    parser.add_argument("--R-c", dest="R_c", type=float, default=None,
                         help=f"rigid core radius in um (default {d.R_c:g}, < R = {d.R:g})")
-    parser.add_argument("--E0", type=float, default=d.E0, help=f"matrix contact stiffness, Pa (default {d.E0:g})")
-    parser.add_argument("--Ec", type=float, default=d.Ec, help=f"core contact stiffness, Pa (default {d.Ec:g})")
-    parser.add_argument("--dt", dest="dt_initial", type=float, default=d.dt_initial,
+    parser.add_argument("--E0", type=float, default=None,
+                        help=f"matrix contact stiffness, Pa (default {d.E0:g})")
+    parser.add_argument("--Ec", type=float, default=None,
+                        help=f"core contact stiffness, Pa (default {d.Ec:g})")
+    parser.add_argument("--dt", dest="dt_initial", type=float, default=None,
                         help=f"initial step in h (default {d.dt_initial:g})")
     parser.add_argument("--freeze-distance", dest="gel_freeze_distance", type=float,
-                        default=d.gel_freeze_distance,
+                        default=None,
                         help="gel particles farther than this from every cell stay frozen (um; "
                              f"<= 0: never freeze; default {d.gel_freeze_distance:g})")
     parser.add_argument("--threads", type=float, default=None,
@@ -47,32 +76,92 @@ def configure(parser):
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
-def _params(args):
-    base = AgentParams()
-    values = base.to_dict()
-    for name in ("gel_E", "eta", "tolerance", "R_c", "E0", "Ec", "dt_initial", "gel_freeze_distance"):
-        values[name] = getattr(args, name)
-    values["gel"] = not args.no_gel
+def _params(args, base=None):
+    """AgentParams from ``base`` (default: the defaults) with the options the user gave."""
+    values = (base or AgentParams()).to_dict()
+    for name, _ in PHYSICS:
+        value = getattr(args, name, None)
+        if value is not None:
+            values[name] = value
+    if base is None:
+        values["gel"] = not args.no_gel
     return AgentParams(**values).validate()
+
+
+def _given(args, name, default):
+    value = getattr(args, name, None)
+    return default if value is None else value
+
+
+def _refuse_conflicts(args, sim, params):
+    """ValueError for a seed or physics option the user gave that differs from the checkpoint's."""
+    where = os.path.join(args.out, "checkpoint.npz")
+    clash = []
+    if args.seed is not None and validate.integer("seed", args.seed, minimum=0) != sim.seed:
+        clash.append(f"--seed {args.seed:g} (run: {sim.seed})")
+    for name, flag in PHYSICS:
+        if getattr(args, name, None) is not None and getattr(params, name) != getattr(sim.params, name):
+            clash.append(f"{flag} {getattr(params, name):g} (run: {getattr(sim.params, name):g})")
+    if args.no_gel and sim.params.gel:
+        clash.append("--no-gel (run: with gel)")
+    if clash:
+        raise ValueError(f"--resume: {'; '.join(clash)}: a resumed run keeps the parameters of "
+                         f"{where} (leave the option out, or start a new run)")
+
+
+def _check_new_run_dir(out, overwrite):
+    """ValueError unless ``out`` is absent, empty, or (with ``overwrite``) holds only run files."""
+    from agents import io
+
+    if not os.path.lexists(out):
+        return
+    if not os.path.isdir(out):
+        raise ValueError(f"--out {out} exists and is not a folder")
+    own, foreign = io.run_entries(out)
+    if foreign:
+        what = "holds files that are not a run's" if own else "is not empty"
+        raise ValueError(f"--out {out} {what} (e.g. {foreign[0]}); choose an empty or new folder")
+    if own and not overwrite:
+        raise ValueError(f"--out {out} holds a run (e.g. {own[0]}): --resume to continue it, "
+                         "--overwrite to replace it")
 
 
 def run(args):
     """Validate everything first, then run (or resume) and return the summary dict."""
-    from agents.simulation import Simulation
+    from agents.simulation import (Simulation, check_checkpoint_every, check_checkpoint_seconds,
+                                   check_generations)
 
-    generations = validate.integer("generations", args.generations, minimum=0)
-    seed = validate.integer("seed", args.seed, minimum=0)
-    every = validate.integer("checkpoint-every", args.checkpoint_every, minimum=1)
+    generations = check_generations(_given(args, "generations", DEFAULT_GENERATIONS))
+    seed = validate.integer("seed", _given(args, "seed", DEFAULT_SEED), minimum=0)
+    every = check_checkpoint_every(_given(args, "checkpoint_every", DEFAULT_CHECKPOINT_EVERY))
+    seconds = check_checkpoint_seconds(_given(args, "checkpoint_seconds",
+                                              DEFAULT_CHECKPOINT_SECONDS))
     if args.threads is not None:
         set_threads(args.threads)
     if args.resume:
         if not args.out:
             raise ValueError("--resume needs --out DIR")
-        sim = Simulation.resume(args.out, progress=not args.no_progress)
-    else:
-        params = _params(args)
-        sim = Simulation(params, generations=generations, seed=seed, out=args.out,
-                         checkpoint_every=every, progress=not args.no_progress)
+        if args.overwrite:
+            raise ValueError("--resume and --overwrite exclude each other")
+        # how often to checkpoint is the process's choice, not the run's: given, it replaces the
+        # checkpoint's value
+        sim = Simulation.resume(args.out, progress=not args.no_progress,
+                                checkpoint_every=None if args.checkpoint_every is None else every,
+                                checkpoint_seconds=None if args.checkpoint_seconds is None else seconds)
+        _refuse_conflicts(args, sim, _params(args, base=sim.params))
+        if args.generations is not None:
+            sim.extend_to(generations)
+        return sim.run()
+    params = _params(args)
     if args.out:
+        _check_new_run_dir(args.out, args.overwrite)
+    sim = Simulation(params, generations=generations, seed=seed, out=args.out,
+                     checkpoint_every=every, checkpoint_seconds=seconds,
+                     progress=not args.no_progress)
+    if args.out:
+        from agents import io
+
+        if os.path.isdir(args.out):
+            io.remove_run_files(args.out)
         os.makedirs(args.out, exist_ok=True)
     return sim.run()
