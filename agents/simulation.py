@@ -406,6 +406,12 @@ class Simulation:
         sim.clock = Clock(t=clock["t"], dt=clock["dt"], steps=clock["steps"],
                           rejected=clock["rejected"], next_output=clock["next_output"],
                           series=clock["series"])
+        if "finished" not in meta:
+            # a checkpoint written before runs were marked finished: its last one holds the final
+            # row, taken at the very step of the checkpoint (a grid row is taken before its step)
+            last = sim.clock.series[-1] if sim.clock.series else {}
+            sim.finished = (sim.cells.n >= 2 ** sim.generations
+                            and last.get("steps") == sim.clock.steps and last.get("t_h") == sim.clock.t)
         sim.lattice = None
         sim.gel = None
         if "gel_pos" in arrays:

@@ -107,6 +107,19 @@ def test_a_finished_run_missing_a_final_file_gets_it_back_unchanged(finished, tm
     assert _files(out)[io.SERIES][0] == finished[2][io.SERIES][0]
 
 
+def test_a_finished_checkpoint_of_before_the_flag_is_recognised(finished, tmp_path):
+    # checkpoints written before runs were marked finished: the last one holds the final row
+    out = _copy_of(finished, tmp_path)
+    arrays, meta = io.load_checkpoint(out / io.CHECKPOINT)
+    del meta["finished"], meta["checkpoint_seconds"]
+    io.save_checkpoint(str(out / io.CHECKPOINT), arrays, meta)
+    os.unlink(out / io.SERIES)
+    assert Simulation.resume(str(out)).finished
+    res = _cli("--resume", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    assert _files(out)[io.SERIES][0] == finished[2][io.SERIES][0]
+
+
 # ------------------------------------------------------------------ conflicting options
 @pytest.mark.parametrize("option", [["--seed", "2"], ["--friction", "5"], ["--gel-stiffness", "100"],
                                     ["--no-gel"], ["--tolerance", "0.2"], ["--R-c", "0.4"],
@@ -218,6 +231,13 @@ def test_a_folder_with_foreign_files_is_refused_even_with_overwrite(finished, tm
     (lone / "data.csv").write_text("x\n")
     _one_error_line(_cli("--generations", "1", "--out", str(lone), *overwrite), "not empty")
     assert os.listdir(lone) == ["data.csv"]
+
+
+def test_an_out_that_is_a_file_is_refused(tmp_path):
+    out = tmp_path / "file"
+    out.write_text("x\n")
+    _one_error_line(_cli("--generations", "1", "--out", str(out), "--overwrite"), "not a folder")
+    assert out.read_text() == "x\n"
 
 
 def test_resume_and_overwrite_exclude_each_other(finished, tmp_path):
