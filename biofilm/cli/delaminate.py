@@ -16,8 +16,8 @@ def configure(parser):
                         help="modulus number 3 mu r_i / (2 pi Gamma)")
     parser.add_argument("--V-max", type=float, default=1e3, help="final volume / r_i^3 (default 1e3)")
     parser.add_argument("--sigma-max", type=float, default=None,
-                        help=f"interface strength / mu (default max({DEFAULT_SIGMA_MAX:g}, sqrt(10/M)): "
-                             "the cohesive length of M = 10 at strength mu, held for M < 10)")
+                        help=f"interface strength / mu (default {DEFAULT_SIGMA_MAX:g} sqrt(10/M): "
+                             "the cohesive length of M = 10 at strength mu, 0.19 r_i, at every M)")
     parser.add_argument("--nu", type=float, default=0.5, help="Poisson ratio (default 0.5)")
     parser.add_argument("--level", type=int, default=DEFAULT_LEVEL,
                         help=f"mesh level: base cells min(0.08, l_c/2.5) / 2^level (default {DEFAULT_LEVEL})")

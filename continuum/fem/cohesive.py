@@ -36,8 +36,8 @@ __all__ = ["OPENED", "fracture_energy", "cohesive_length", "critical_opening", "
            "CohesiveBlister", "Sample", "volume_path", "trajectory", "default_fine_radius",
            "default_settings", "Delamination", "delaminate"]
 
-DEFAULT_SIGMA_MAX = 1.0  # units of mu; the strength for M >= SIGMA_REFERENCE_M (default_settings)
-# Below this M the default strength grows as sqrt(SIGMA_REFERENCE_M / M), which holds the cohesive
+DEFAULT_SIGMA_MAX = 1.0  # units of mu; the default strength at M = SIGMA_REFERENCE_M (default_settings)
+# The default strength is DEFAULT_SIGMA_MAX sqrt(SIGMA_REFERENCE_M / M), which holds the cohesive
 # length l_c = E* Gamma / sigma_max^2 at its value for M = 10, sigma_max = mu (0.19 r_i at nu = 1/2),
 # the path whose accuracy docs/cohesive.md measures (default_settings).
 SIGMA_REFERENCE_M = 10.0
@@ -117,6 +117,11 @@ class CohesiveBlister(Blister):
     jump_tolerance = 2e-3
     #: Steps (in ln V) down to which a step that opens such a gap is refined before it counts as a jump.
     jump_min_step = 0.01
+    #: (energy, volume) tolerances of the retry of a Newton solve that cycled (:meth:`newton`).
+    #: Measured (M = 0.1, default settings, V = 45 and 75 on the way out of cavitation): the cycle
+    #: comes within 3.5e-7 (energy) and 6e-6 (volume) of the strict tolerances 1e-7, 1e-10 and
+    #: leaves them again, with period 5, at every step size down to 1e-5 in V.
+    cycle_tolerances = (1e-5, 1e-5)
 
     def __init__(self, M, sigma_max=None, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
                  opened="damage", beta=1.0, toughness=None,
@@ -151,6 +156,34 @@ class CohesiveBlister(Blister):
         self._last_dV = 0.0
         self._gap = 0.0
         self._last_VP = (0.0, 0.0, None)  # (V, P, dP/dV) of the last step; the rest state is linear
+        self.cycled = []  # Newton solves accepted at cycle_tolerances (newton)
+
+    def newton(self, V_target, etol=1e-7, vtol=1e-10, max_iterations=12, predicted=None):
+        """:meth:`Blister.newton`, with one retry for a solve that cycles near convergence.
+
+        The cavity volume depends on kappa = max(kappa_hist, lambda) through chi, so its gradient
+        jumps where a node of the process zone switches between loading and unloading. Newton then
+        can cycle between the two sides with the energy and volume errors just above the strict
+        tolerances. If some iterate of the failed solve met :attr:`cycle_tolerances`, the solve is
+        repeated from the same start and accepted at the first iterate that meets them; the step is
+        recorded in :attr:`cycled` (V, the iterate's errors). The energy balance, measured from the
+        assembled energies, shows what such steps cost (docs/cohesive.md).
+        """
+        from biofilm.errors import ConvergenceError
+
+        start = self.snapshot()
+        try:
+            return super().newton(V_target, etol, vtol, max_iterations, predicted)
+        except ConvergenceError as exc:
+            e_loose, v_loose = self.cycle_tolerances
+            near = [(e, v) for e, v in exc.history if e <= e_loose and v <= v_loose]
+            if not near:
+                raise
+            self.restore(start)
+            iterations = super().newton(V_target, e_loose, v_loose, max_iterations, predicted)
+            self.cycled.append({"V": V_target, "energy_error": min(e for e, _ in near),
+                                "volume_error": min(v for _, v in near)})
+            return iterations
 
     # -- Blister hooks --------------------------------------------------------------------------
     def _mesh_file(self, cells_per_quarter, geometry_order):
@@ -241,13 +274,14 @@ class CohesiveBlister(Blister):
 
     def snapshot(self):
         return (super().snapshot(), self.kappa.x.array.copy(), self.work, self._last_VP, self._gap,
-                self.energy_released, len(self.jumps))
+                self.energy_released, len(self.jumps), len(self.cycled))
 
     def restore(self, snap):
-        base, kappa, self.work, self._last_VP, self._gap, self.energy_released, jumps = snap
+        base, kappa, self.work, self._last_VP, self._gap, self.energy_released, jumps, cycled = snap
         super().restore(base)
         self.kappa.x.array[:] = kappa
         del self.jumps[jumps:]
+        del self.cycled[cycled:]
 
     def relax_to(self, V_target, viscosity=None, max_steps=200, tol=1e-4, max_stiffening=6):
         """Cross a snap-through: reach the equilibrium at V_target by damped pseudo-time steps.
@@ -507,9 +541,12 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
     pressure, h_min (h_min None: the level rule of :class:`CohesiveBlister`, whose value is returned
     when sigma_max is known) and ``defaulted``, the names chosen here.
 
-    * sigma_max = max(mu, sqrt(10 / M) mu): for M >= 10 the strength mu of the measured M = 10 path;
-      below, the strength that holds the cohesive length l_c = E* Gamma / sigma_max^2 at that path's
-      0.19 r_i (Gamma ~ 1/M). A small M is a tough interface under a soft gel: the cavity pressure
+    * sigma_max = sqrt(10 / M) mu: the strength that holds the cohesive length l_c = E* Gamma /
+      sigma_max^2 at the 0.19 r_i of the measured M = 10, sigma_max = mu path (Gamma ~ 1/M), so every
+      M has that path's mesh (l_c / 2.5 = 0.076 r_i at level 0), intact stiffness K0 = 79.5 mu / r_i
+      and ratio of strength to the pressure at onset. At M = 100 strength mu would need cells of
+      0.0076 r_i along a base of 47.5 r_i (39 000 cells against 2 800). A small M is a tough
+      interface under a soft gel: the cavity pressure
       reaches the plateau 5/2 mu and beyond (3.4 mu at V = 1e3) long before the energy model's onset
       V*, so an interface of strength mu would fail by strength (and its l_c = 191 r_i at M = 0.01
       would be no crack at all) where the model says it holds. At M = 0.01 the default is 31.6 mu,
@@ -523,7 +560,7 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
     M = validate.positive("M", M)
     defaulted = []
     if sigma_max is None:
-        sigma_max = max(DEFAULT_SIGMA_MAX, DEFAULT_SIGMA_MAX * math.sqrt(SIGMA_REFERENCE_M / M))
+        sigma_max = DEFAULT_SIGMA_MAX * math.sqrt(SIGMA_REFERENCE_M / M)
         defaulted.append("sigma_max")
     sigma_max = validate.positive("sigma_max", sigma_max)
     if pressure is None:
@@ -574,6 +611,10 @@ class Delamination:
     pressure: str = "continuous"
     #: The settings left unset by the caller and the values default_settings chose for them.
     defaults: dict = dataclasses.field(default_factory=dict)
+    #: Snap-throughs crossed by relax_to or a step over (trajectory's records).
+    snaps: list = dataclasses.field(default_factory=list)
+    #: Newton solves accepted at CohesiveBlister.cycle_tolerances.
+    cycled: list = dataclasses.field(default_factory=list)
 
     @property
     def onset_bracket(self):
@@ -616,7 +657,9 @@ class Delamination:
             "V_star_bracket": self.onset_bracket,
             "energy_balance_error": last.energy_balance_error,
             "max_energy_balance_error": max(errors) if errors else 0.0,
-            "jumps_stepped_over": self.jumps, "energy_released": last.released,
+            "jumps_stepped_over": self.jumps, "snaps_crossed": self.snaps,
+            "newton_cycles_accepted": len(self.cycled),
+            "energy_released": last.released,
             "r_b_energy_model": quasi_static_radius(last.V, self.M),
             "V_star_energy_model": onset_volume(self.M),
             "cohesive_length": self.cohesive_length, "h_min": self.h_min, "grading": self.grading,
@@ -646,7 +689,7 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="da
                V_start=1e-2, per_decade=8, r_fine=None, toughness=None, max_step_ratio=1.25,
                pressure=None, h_min=None, grading=DEFAULT_GRADING,
                factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD,
-               progress=None, problem_out=None):
+               progress=None, problem_out=None, cross_snaps=True):
     """Grow the biofilm from V_start to V_max on the cohesive interface; a :class:`Delamination`.
 
     Parameters
@@ -670,6 +713,13 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="da
         Called with each :class:`Sample`.
     problem_out : list, optional
         If given, the :class:`CohesiveBlister` is appended to it (for field output).
+    cross_snaps : bool
+        A step that still fails after the 10 cutbacks of :func:`trajectory` is a snap-through
+        (the front jumping under volume control: at M = 0.1 where the bulb, cavitated to V ~ 45,
+        starts to delaminate, Newton cycles between two sets of loading nodes down to steps of 1e-6
+        in V): cross it with :meth:`CohesiveBlister.relax_to` (or a step over it), recorded in
+        :attr:`Delamination.snaps` with the energy it releases. False: such a step raises
+        ConvergenceError. Paths on which no step fails are the same either way.
     """
     M = validate.positive("M", M)
     chosen = default_settings(M, sigma_max, pressure, h_min, level, nu)
@@ -685,14 +735,17 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="da
     problem = CohesiveBlister(M, sigma_max, r_fine=r_fine, level=level, nu=nu, opened=opened,
                               toughness=toughness, pressure=pressure, h_min=h_min,
                               grading=grading, factorization=factorization, comm=comm)
-    samples = trajectory(problem, volume_path(V_max, V_start, per_decade), max_step_ratio, progress)
+    snaps = [] if cross_snaps else None
+    samples = trajectory(problem, volume_path(V_max, V_start, per_decade), max_step_ratio, progress,
+                         snaps=snaps, snap_cutbacks=10)
     result = Delamination(M=M, sigma_max=sigma_max, nu=problem.nu, level=problem.level,
                           opened=opened, r_fine=problem.r_fine, h_min=problem.h_min,
                           grading=problem.grading,
                           cohesive_length=problem.cohesive_length, dofs=problem.dofs,
                           samples=samples, seconds=time.perf_counter() - t0, mpi_ranks=comm.size,
                           cpu_seconds=time.process_time() - cpu0, jumps=list(problem.jumps),
-                          pressure=problem.pressure_space, defaults=defaults)
+                          pressure=problem.pressure_space, defaults=defaults,
+                          snaps=list(snaps or []), cycled=list(problem.cycled))
     if problem_out is not None:
         problem_out.append(problem)
     return result

@@ -122,14 +122,16 @@ def test_small_M_cavitates_like_the_clamped_blister():
 
 
 def test_default_settings_follow_the_regime_of_M():
-    # Large M (delamination soon after V = 0.4): the measured defaults (strength mu, Taylor-Hood,
-    # level rule) unchanged.
-    for M in (10.0, 100.0):
-        d = default_settings(M)
-        assert (d["sigma_max"], d["pressure"]) == (1.0, "continuous")
-        assert d["h_min"] == pytest.approx(min(0.08, cohesive_length(fracture_energy(M), 1.0) / 2.5))
+    # M = 10 (delamination from V = 0.4): the measured defaults (strength mu, Taylor-Hood, level rule).
     ref = default_settings(10.0)
-    l_ref = cohesive_length(fracture_energy(10.0), ref["sigma_max"])
+    assert (ref["sigma_max"], ref["pressure"]) == (1.0, "continuous")
+    l_ref = cohesive_length(fracture_energy(10.0), 1.0)
+    assert ref["h_min"] == pytest.approx(l_ref / 2.5)
+    # M = 100: the same cohesive length and mesh (strength mu would need cells of l_c / 2.5 = 0.0076).
+    large = default_settings(100.0)
+    assert large["pressure"] == "continuous" and large["sigma_max"] < 1.0
+    assert cohesive_length(fracture_energy(100.0), large["sigma_max"]) == pytest.approx(l_ref, rel=1e-12)
+    assert large["h_min"] == pytest.approx(ref["h_min"], rel=1e-12)
     # Small M (cavitation: the energy model's onset is V* = 1.8e3 at M = 0.01): an interface far
     # stronger than the cavity pressure the bulb reaches (plateau 5/2 mu, 3.4 mu at V = 1e3), with
     # the cohesive length and the base cells of the M = 10 path, and the dg0 pressure for the long
@@ -162,7 +164,8 @@ def test_cli_small_M_cavitates_with_the_defaults(run_cli, tmp_path):
     assert summary["theta_deg"] > 120.0
     assert 2.5 < summary["p"] < 3.4
     assert summary["max_energy_balance_error"] < 1e-3
-    assert summary["jumps_stepped_over"] == []
+    assert summary["jumps_stepped_over"] == [] and summary["snaps_crossed"] == []
+    assert summary["newton_cycles_accepted"] == 0
 
 
 def test_cli_explicit_settings_override_the_defaults(run_cli, tmp_path):
