@@ -7,7 +7,7 @@ VENV    ?= .venv
 VPY     := $(VENV)/bin/python
 DEB_PACKAGES := python3-dolfinx-real python3-gmsh python3-scipy python3-numba python3-pytest \
                 python3-matplotlib python3-tqdm python3-meshio python3-venv python3-setuptools \
-                python3-pip python3-pyflakes openmpi-bin libopenblas0-serial
+                python3-pip python3-pyflakes python3-hypothesis openmpi-bin libopenblas0-serial
 PYTEST_ARGS ?=
 
 # Open MPI refuses root unless told; the chroot and CI run as root.

@@ -86,7 +86,7 @@ def integer(name, value, minimum=None, maximum=None):
         raise ValueError(f"{name} must be an integer, got {value!r}")
     try:
         v = int(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: int(inf)
         raise ValueError(f"{name} must be an integer, got {value!r}") from None
     if v != value and not (isinstance(value, str) and str(v) == value.strip()):
         raise ValueError(f"{name} must be an integer, got {value!r}")
