@@ -12,6 +12,10 @@ import numba as nb
 
 from agents.geometry import point_segment, segment_segment
 
+__all__ = ["hertz_two_layer_force", "hertz_two_layer_energy", "cell_gel_adhesion_force",
+           "cell_gel_adhesion_energy", "equivalent_radius", "moment_about_centre", "cell_cell_pair",
+           "cell_cell_contact", "cell_gel_contact"]
+
 # sin^2 of the angle between two cell axes below which the contact point is blended towards the
 # middle of the overlap (about 4 degrees; see cell_cell_contact).
 NEARLY_PARALLEL = 5.0e-3

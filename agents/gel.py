@@ -23,6 +23,9 @@ import numpy as np
 from agents.geometry import point_segment
 from agents.neighbours import build_cell_list as _bins
 
+__all__ = ["spring_constant", "lattice_springs", "springs_to_csr", "spring_forces", "GelLattice",
+           "expected_colony_radius", "build_gel", "measure_youngs_modulus", "near_cells"]
+
 # Offsets (in lattice units) of the 8 corners of a unit cube, and its 12 edges and 12 face diagonals
 # as pairs of corner indices.
 _CORNERS = np.array([[i, j, k] for k in (0, 1) for j in (0, 1) for i in (0, 1)], dtype=np.int64)

@@ -8,6 +8,8 @@ of eqs. (2), (5) and (6).
 import numba as nb
 import numpy as np
 
+__all__ = ["segment_segment", "point_segment", "segment_distance"]
+
 # Below this value of 1 - (n1.n2)^2 the two axes are treated as parallel: the closest pair is then not
 # unique and we take the middle of the overlap, so that equal neighbours exert no spurious torque.
 PARALLEL_EPS = 1.0e-12

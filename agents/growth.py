@@ -29,6 +29,8 @@ import numpy as np
 
 from agents.state import Cells
 
+__all__ = ["grown_lengths", "grow", "draw_rate", "ready_to_divide", "divide"]
+
 
 def _reserve_left(cells, dt, septum_time):
     return cells.reserve * np.exp(-dt / septum_time)

@@ -17,6 +17,9 @@ import numpy as np
 
 from biofilm.files import TEMP_PREFIX, atomic_open, atomic_path, write_npz_atomic
 
+__all__ = ["save_checkpoint", "load_checkpoint", "run_entries", "remove_run_files", "write_series",
+           "write_cells_vtu", "write_gel_vtu"]
+
 CHECKPOINT = "checkpoint.npz"
 SERIES = "observables.csv"
 FIGURE = "colony.png"

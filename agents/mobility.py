@@ -15,6 +15,8 @@ A gel particle has the isotropic drag ``gel_drag``; frozen and boundary particle
 
 import numba as nb
 
+__all__ = ["cell_velocities"]
+
 
 @nb.njit(cache=True)
 def cell_velocities(fc, mc, area, clen, R, eta_ambient, eta, normal_ratio, vc, wc):

@@ -14,6 +14,8 @@ from dataclasses import asdict, dataclass, fields
 
 from biofilm import validate
 
+__all__ = ["AgentParams"]
+
 # 1 N/m = 1e12 pN / 1e6 um; 1 Pa s/m = (pN/um^2)(h/3600)/(1e6 um).
 N_PER_M = 1.0e6
 PA_S_PER_M = 1.0 / 3.6e9

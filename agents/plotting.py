@@ -4,6 +4,8 @@ import numpy as np
 
 from biofilm.files import save_figure
 
+__all__ = ["colony_figure"]
+
 
 def colony_figure(cells, params, path, gel=None, lattice=None):
     """Save a two-panel PNG of the colony; cells coloured by |n_z| (0 lying, 1 standing)."""

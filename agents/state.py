@@ -4,6 +4,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+__all__ = ["Cells", "Gel", "Clock"]
+
 
 @dataclass
 class Cells:

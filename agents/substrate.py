@@ -23,6 +23,9 @@ import numba as nb
 
 from agents.contacts import hertz_two_layer_energy, hertz_two_layer_force
 
+__all__ = ["adhesion_width", "line_energy_density", "cell_glass_end_forces",
+           "cell_glass_contact_area", "cell_glass_contact", "gel_glass_bond", "gel_glass_repulsion"]
+
 # Overlap (um) below which the adhesive contact width is regularised (see the module docstring).
 ADHESION_REGULARISATION = 3.0e-3
 

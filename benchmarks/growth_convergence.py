@@ -9,7 +9,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from continuum import growth  # noqa: E402
+from continuum.model import growth  # noqa: E402
 from continuum.model.energy_function import load_default  # noqa: E402
 from studies.ode_convergence import CASES, measure, observed_orders  # noqa: E402
 

@@ -135,6 +135,15 @@ def test_studies_and_benchmarks_use_only_public_names(package):
             private = [n for n in names if n.startswith("_")]
             if private:
                 bad.append(f"{os.path.relpath(path, ROOT)}:{line}: {target} {private}")
+                continue
+            # a name is public when its module lists it in __all__; constants (UPPER_CASE) and
+            # submodules are reached by their module's name
+            mod = importlib.import_module(target)
+            exported = set(getattr(mod, "__all__", ()))
+            unlisted = [n for n in names if n not in exported and not n.isupper()
+                        and not isinstance(getattr(mod, n, None), type(os))]
+            if unlisted:
+                bad.append(f"{os.path.relpath(path, ROOT)}:{line}: {target} does not export {unlisted}")
     assert bad == []
 
 
