@@ -117,11 +117,13 @@ class CohesiveBlister(Blister):
     jump_tolerance = 2e-3
     #: Steps (in ln V) down to which a step that opens such a gap is refined before it counts as a jump.
     jump_min_step = 0.01
-    #: (energy, volume) tolerances of the retry of a Newton solve that cycled (:meth:`newton`).
-    #: Measured (M = 0.1, default settings, V = 45 and 75 on the way out of cavitation): the cycle
-    #: comes within 3.5e-7 (energy) and 6e-6 (volume) of the strict tolerances 1e-7, 1e-10 and
-    #: leaves them again, with period 5, at every step size down to 1e-5 in V.
-    cycle_tolerances = (1e-5, 1e-5)
+    #: (energy, volume) tolerances of the retry of a Newton solve that cycled (:meth:`newton`);
+    #: None (the default): no retry. Measured (M = 0.1, default settings, V = 45 and 75 on the way
+    #: out of cavitation): the cycle comes within 3.5e-7 (energy) and 6e-6 (volume) of the strict
+    #: tolerances 1e-7, 1e-10 and leaves them again, with period 5, at every step down to 1e-5 in V.
+    #: With (1e-5, 1e-5) that path got from V = 92.5 to 100.9 only, and the M = 10 path to V = 1e3
+    #: accepted 10 such solves and moved r_b(1e3) by 3.3e-3 (23.5498 against 23.4719), so it is off.
+    cycle_tolerances = None
 
     def __init__(self, M, sigma_max=None, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
                  opened="damage", beta=1.0, toughness=None,
@@ -159,7 +161,8 @@ class CohesiveBlister(Blister):
         self.cycled = []  # Newton solves accepted at cycle_tolerances (newton)
 
     def newton(self, V_target, etol=1e-7, vtol=1e-10, max_iterations=12, predicted=None):
-        """:meth:`Blister.newton`, with one retry for a solve that cycles near convergence.
+        """:meth:`Blister.newton`, with (if :attr:`cycle_tolerances` is set) one retry for a solve that
+        cycles near convergence.
 
         The cavity volume depends on kappa = max(kappa_hist, lambda) through chi, so its gradient
         jumps where a node of the process zone switches between loading and unloading. Newton then
@@ -171,6 +174,8 @@ class CohesiveBlister(Blister):
         """
         from biofilm.errors import ConvergenceError
 
+        if self.cycle_tolerances is None:
+            return super().newton(V_target, etol, vtol, max_iterations, predicted)
         start = self.snapshot()
         try:
             return super().newton(V_target, etol, vtol, max_iterations, predicted)
