@@ -80,36 +80,44 @@ def cell_count(level, R_out, cells_per_quarter, xi_cells=None):
     """Number of triangles of :func:`blister_msh` with these parameters, computed without meshing.
 
     Exact while the cells along eta are at most :data:`MAX_CELLS`; beyond, a lower bound (4 times
-    that number), enough to refuse the mesh.
+    that number, with the level taken as at most 64 so that a level of 10^400 costs nothing), enough
+    to refuse the mesh.
     """
-    n = int(cells_per_quarter) * 2 ** int(level)
+    n = int(cells_per_quarter) * 2 ** min(int(level), 64)
     if n > MAX_CELLS:
         return 4 * n
     n_xi = int(xi_cells) * 2 ** int(level) if xi_cells is not None else cells_along(R_out, n)
     return 2 * n * n_xi
 
 
-def check_size(level, R_out, cells_per_quarter, xi_cells=None, max_cells=MAX_CELLS, name="level"):
+def check_size(level, R_out, cells_per_quarter, xi_cells=None, max_cells=MAX_CELLS, name="level",
+               names=None):
     """Check the mesh parameters and that the mesh has at most ``max_cells`` cells (ValueError).
 
-    ``name`` is how the error calls the refinement level (``--level`` on the command line).
+    ``name`` is how the error calls the refinement level (``--level`` on the command line),
+    ``names`` maps ``"R_out"``, ``"cells_per_quarter"`` and ``"xi_cells"`` onto theirs.
     """
+    n = {"R_out": "R_out", "cells_per_quarter": "cells_per_quarter", "xi_cells": "xi_cells",
+         **(names or {})}
     if isinstance(R_out, bool) or not isinstance(R_out, numbers.Real) or not math.isfinite(R_out) \
             or not R_out > 2.0:
-        raise ValueError(f"R_out must be a finite number > 2 (in units of r_b), got {R_out!r}")
-    for key, value, low in ((name, level, 0), ("cells_per_quarter", cells_per_quarter, 2),
-                            ("xi_cells", xi_cells, 2)):
-        if key == "xi_cells" and value is None:
+        raise ValueError(f"{n['R_out']} must be a finite number > 2 (in units of r_b), got {R_out!r}")
+    for key, value, low in ((name, level, 0), (n["cells_per_quarter"], cells_per_quarter, 2),
+                            (n["xi_cells"], xi_cells, 2)):
+        if value is None and key == n["xi_cells"]:
             continue
-        if isinstance(value, bool) or int(value) != value or int(value) < low:
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) \
+                or (not isinstance(value, numbers.Integral) and not math.isfinite(value)) \
+                or int(value) != value or int(value) < low:
             raise ValueError(f"{key} must be an integer >= {low}, got {value!r}")
     cells = cell_count(level, R_out, cells_per_quarter, xi_cells)
     if cells > max_cells:
         largest = max((lv for lv in range(min(int(level), 64)) if
                        cell_count(lv, R_out, cells_per_quarter, xi_cells) <= max_cells), default=None)
         hint = f"; the largest level here is {largest}" if largest is not None else ""
+        many = f"{cells:.3g}" if cells < 1e300 else "more than 1e300"  # a float could not hold it
         raise ValueError(f"{name} {level} with {cells_per_quarter} cells a quarter at level 0 "
-                         f"(R_out = {R_out:g}) gives {cells:.3g} cells, more than the {max_cells} "
+                         f"(R_out = {R_out:g}) gives {many} cells, more than the {max_cells} "
                          f"allowed{hint}")
     return cells
 

@@ -24,7 +24,8 @@ def run(args):
         check_target(args.out, "--out")
     if args.order not in (1, 2):
         raise ValueError(f"--order must be 1 or 2, got {args.order!r}")
-    cells = check_size(args.level, args.R_out, args.cells_per_quarter, name="--level")
+    cells = check_size(args.level, args.R_out, args.cells_per_quarter, name="--level",
+                       names={"R_out": "--R-out", "cells_per_quarter": "--cells-per-quarter"})
     path = blister_msh(args.level, args.R_out, args.cells_per_quarter, args.order)
     info = describe(path)
     if info["cells"] != cells or not info["signed_area_min"] > 0.0:
