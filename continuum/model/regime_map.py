@@ -185,11 +185,18 @@ class RegimeMap:
         cmap = ListedColormap(colours)
         norm = BoundaryNorm([-0.5, 0.5, 1.5, 2.5], 3)
         fig, ax = plt.subplots(figsize=(6.4, 5.2), constrained_layout=True)
-        ax.pcolormesh(self.M, self.H, regime_code(self.regime), cmap=cmap, norm=norm,
-                      shading="nearest")
-        cs = ax.contour(self.M, self.H, np.degrees(self.theta),
-                        levels=[5, 10, 20, 45, 90, 120, 150], colors="k", linewidths=0.7)
-        ax.clabel(cs, fmt="%g°", fontsize=7)
+        code = regime_code(self.regime)
+        if self.M.size == 1 or self.H.size == 1:
+            # a single row, column or point: pcolormesh cannot size its cells and a contour needs a
+            # 2 x 2 grid, so one marker per grid point
+            MM, HH = np.meshgrid(self.M, self.H)
+            ax.scatter(MM.ravel(), HH.ravel(), c=np.ravel(code), cmap=cmap, norm=norm, s=60,
+                       edgecolors="k", linewidths=0.5, zorder=3)
+        else:
+            ax.pcolormesh(self.M, self.H, code, cmap=cmap, norm=norm, shading="nearest")
+            cs = ax.contour(self.M, self.H, np.degrees(self.theta),
+                            levels=[5, 10, 20, 45, 90, 120, 150], colors="k", linewidths=0.7)
+            ax.clabel(cs, fmt="%g°", fontsize=7)
         lo, hi = max(self.M[0], self.H[0]), min(self.M[-1], self.H[-1])
         ax.plot([lo, hi], [lo, hi], "k--", lw=1.2)
         handles = [Patch(color=c, label=n) for c, n in zip(colours, REGIMES)]
@@ -235,7 +242,7 @@ def grid_axis(name, lo, hi, n, *, names=None):
     if n == 1:
         return np.array([lo])
     if hi <= lo:
-        raise ValueError(f"{name} maximum must be > minimum, got {lo!r} .. {hi!r}")
+        raise ValueError(f"{hi_name} must be > {lo_name} when {n_name} > 1, got {lo!r} .. {hi!r}")
     return np.geomspace(lo, hi, n)
 
 
