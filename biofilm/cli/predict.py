@@ -27,4 +27,10 @@ def configure(parser):
 def run(args):
     """Return the prediction dictionary of :func:`continuum.model.parameters.predict`."""
     return parameters.predict(args.agarose, args.eta, volume=args.volume, cells=args.cells,
-                              g=args.g, r_i=args.r_i, Gamma=args.Gamma, method=args.method)
+                              g=args.g, r_i=args.r_i, Gamma=args.Gamma, method=args.method,
+                              names=OPTIONS)
+
+
+#: What the error messages call each input: the option as typed.
+OPTIONS = {"agarose": "--agarose", "eta": "--eta", "volume": "--volume", "cells": "--cells",
+           "g": "--g", "r_i": "--r-i", "Gamma": "--Gamma"}

@@ -51,19 +51,22 @@ CELL_VOLUME = math.pi * _R_CELL**2 * (2.0 * math.log(2.0) * _L0_CELL) + 4.0 / 3.
 MATURE_CELLS = 1e4
 
 
-def agarose_modulus(percent):
+def agarose_modulus(percent, name="agarose percent"):
     """Shear modulus mu (Pa) of an agarose gel from log10 mu = 2.7 log10 c + 9.4 (Suppl. Fig. 1).
 
     Parameters
     ----------
     percent : float
         Agarose concentration in percent (mass); c = percent / 100.
+    name : str
+        What the messages call ``percent`` (the CLI: ``--agarose``).
     """
-    percent = validate.in_range("agarose percent", percent, 0.0, 100.0, lo_open=True, hi_open=True)
+    percent = validate.in_range(name, percent, 0.0, 100.0, lo_open=True, hi_open=True)
     c = percent / 100.0
     mu = 10.0 ** (AGAROSE_SLOPE * math.log10(c) + AGAROSE_INTERCEPT)
     if mu <= 0.0:
-        raise ValueError(f"agarose percent = {percent!r} gives mu = 0 Pa (below floating point)")
+        raise ValueError(f"agarose percent = {percent!r} gives mu = 0 Pa (below floating point): "
+                         f"{name} must be larger")
     return mu
 
 
@@ -124,9 +127,10 @@ class PhysicalParameters:
         validate.positive("Gamma", self.Gamma)
 
     @classmethod
-    def from_agarose(cls, percent, **kwargs):
-        """Parameters with mu from the agarose law; other fields as keyword arguments."""
-        return cls(mu=agarose_modulus(percent), **kwargs)
+    def from_agarose(cls, percent, name="agarose percent", **kwargs):
+        """Parameters with mu from the agarose law; other fields as keyword arguments (``name``:
+        what the messages call ``percent``)."""
+        return cls(mu=agarose_modulus(percent, name), **kwargs)
 
     @property
     def H(self):
@@ -157,7 +161,7 @@ def cells_to_volume(cells):
 
 
 def predict(agarose_percent, eta=ETA_WILD_TYPE, *, volume=None, cells=None, g=G_SEED,
-            r_i=R_I_SEED, Gamma=GAMMA_SEED, method="adaptive", ef=None):
+            r_i=R_I_SEED, Gamma=GAMMA_SEED, method="adaptive", ef=None, names=None):
     """Physical prediction: regime, contact angle, basal radius and onset for one biofilm.
 
     Parameters
@@ -177,6 +181,9 @@ def predict(agarose_percent, eta=ETA_WILD_TYPE, *, volume=None, cells=None, g=G_
         Integrator of eq. (14).
     ef : EnergyFunction, optional
         Defaults to the shipped FEM table.
+    names : dict, optional
+        What the messages call the inputs: keys ``"agarose"``, ``"eta"``, ``"volume"``,
+        ``"cells"``, ``"g"``, ``"r_i"``, ``"Gamma"`` (the CLI passes its options, ``--r-i``, ...).
 
     Returns
     -------
@@ -190,23 +197,31 @@ def predict(agarose_percent, eta=ETA_WILD_TYPE, *, volume=None, cells=None, g=G_
     """
     from continuum.model import growth
 
+    n = {"agarose": "agarose percent", "eta": "eta", "volume": "volume", "cells": "cells", "g": "g",
+         "r_i": "r_i", "Gamma": "Gamma", **(names or {})}
     if volume is not None and cells is not None:
-        raise ValueError("give either volume or cells, not both")
+        raise ValueError(f"give either {n['volume']} or {n['cells']}, not both")
     if volume is None:
-        cells = MATURE_CELLS if cells is None else validate.positive("cells", cells)
+        cells = MATURE_CELLS if cells is None else validate.positive(n["cells"], cells)
         volume = cells_to_volume(cells)
     else:
-        volume = validate.positive("volume", volume)
-    params = PhysicalParameters.from_agarose(agarose_percent, eta=eta, g=g, r_i=r_i, Gamma=Gamma)
-    inputs = (f"(agarose {agarose_percent!r} %, eta {eta!r}, g {g!r}, r_i {r_i!r}, "
-              f"Gamma {Gamma!r}, volume {volume!r} m^3)")
+        volume = validate.positive(n["volume"], volume)
+    validate.non_negative(n["eta"], eta)
+    for key, value in (("g", g), ("r_i", r_i), ("Gamma", Gamma)):
+        validate.positive(n[key], value)
+    params = PhysicalParameters.from_agarose(agarose_percent, name=n["agarose"], eta=eta, g=g,
+                                             r_i=r_i, Gamma=Gamma)
+    inputs = (f"({n['agarose']} {agarose_percent!r} %, {n['eta']} {eta!r}, {n['g']} {g!r}, "
+              f"{n['r_i']} {r_i!r}, {n['Gamma']} {Gamma!r}, volume {volume!r} m^3)")
     try:
         V_tilde = params.to_dimensionless_volume(volume)
         H, M = params.H, params.M
     except (OverflowError, ZeroDivisionError):
         raise ValueError(f"the inputs give H, M or V / r_i^3 beyond floating point {inputs}") from None
     if V_tilde <= growth.DEFAULT_V0:
-        raise ValueError(f"volume must exceed V0 = {growth.DEFAULT_V0:g} r_i^3, got {volume!r} m^3")
+        given = n["volume"] if cells is None else f"{n['cells']} = {cells!r} (volume)"
+        raise ValueError(f"{given} must exceed V0 = {growth.DEFAULT_V0:g} r_i^3, got {volume!r} m^3 "
+                         f"{inputs}")
     if not V_tilde <= growth.V_MAX_LIMIT:
         raise ValueError(f"volume / r_i^3 must be <= {growth.V_MAX_LIMIT:g}, got {V_tilde:.4g} "
                          f"{inputs}")
@@ -216,7 +231,7 @@ def predict(agarose_percent, eta=ETA_WILD_TYPE, *, volume=None, cells=None, g=G_
             raise ValueError(f"{name} must be <= {top:g}, got {value:.4g} {inputs}")
     if not M > 0.0:
         raise ValueError(f"M = 3 mu r_i / (2 pi Gamma) must be > 0, got {M!r} {inputs}")
-    validate.warn_outside("agarose percent", agarose_percent, *AGAROSE_CALIBRATED,
+    validate.warn_outside(n["agarose"], agarose_percent, *AGAROSE_CALIBRATED,
                           "the agarose rheology's calibrated range")
     traj = growth.integrate(params.H, params.M, V_tilde, method=method, ef=ef)
     s = traj.summary()
