@@ -55,19 +55,19 @@ def max_level():
     return level
 
 
-def check_x(x):
-    """x > 0 inside [X_MIN, X_MAX] (ValueError otherwise)."""
-    x = validate.positive("x", x)
+def check_x(x, name="x"):
+    """x > 0 inside [X_MIN, X_MAX] (ValueError otherwise); ``name`` names it in the message."""
+    x = validate.positive(name, x)
     if not X_MIN * (1 - 1e-12) <= x <= X_MAX * (1 + 1e-12):  # the table's own ends, to rounding
-        raise ValueError(f"x must lie in [{X_MIN:g}, {X_MAX:g}] (the FEM range of the shipped table; "
+        raise ValueError(f"{name} must lie in [{X_MIN:g}, {X_MAX:g}] (the FEM range of the shipped table; "
                          f"beyond it use continuum.model.energy_function), got {x!r}")
     return x
 
 
-def check_level(level):
+def check_level(level, name="level"):
     """An integer level in [1, :func:`max_level`] (ValueError otherwise), checked before any meshing."""
-    level = validate.integer("level", level, minimum=1)
-    check_size(level, DEFAULT_R_OUT, CELLS_PER_QUARTER, max_cells=MAX_SOLVE_CELLS, name="level")
+    level = validate.integer(name, level, minimum=1)
+    check_size(level, DEFAULT_R_OUT, CELLS_PER_QUARTER, max_cells=MAX_SOLVE_CELLS, name=name)
     return level
 
 
@@ -218,9 +218,11 @@ def configure(parser):
 
 def run(args):
     """Run :func:`energy` from parsed arguments (every input checked before anything is solved)."""
-    check_x(args.x)
+    check_x(args.x, name="--x")
+    if validate.finite("--nu", args.nu) != 0.5 and not 0.3 <= args.nu < 0.5:  # check_nu's rule
+        raise ValueError(f"--nu must be 0.5 or lie in [0.3, 0.5), got {args.nu!r}")
     check_nu(args.nu)
-    check_level(args.level)
+    check_level(args.level, name="--level")
     if args.save_fields is not None and os.path.exists(args.save_fields) \
             and not os.path.isdir(args.save_fields):
         raise ValueError(f"--save-fields {args.save_fields} exists and is not a directory")
