@@ -1,11 +1,12 @@
 """``biofilm delaminate``: a cohesive-zone delamination trajectory r_b(V) from the finite-element model."""
 
 import os
+import shutil
 import sys
 
 from mpi4py import MPI
 
-from biofilm.files import check_target, write_csv_atomic
+from biofilm.files import check_folder, check_target, transaction, write_csv_atomic
 
 from continuum.fem.cohesive import DEFAULT_GRADING, DEFAULT_LEVEL, DEFAULT_SIGMA_MAX, OPENED, delaminate
 
@@ -49,9 +50,8 @@ def run(args):
             raise ValueError(f"--{name} must name a .csv file, got {value!r}")
         if value is not None:
             check_target(value, f"--{name}")
-    if args.save_fields is not None and os.path.exists(args.save_fields) \
-            and not os.path.isdir(args.save_fields):
-        raise ValueError(f"--save-fields {args.save_fields} exists and is not a directory")
+    if args.save_fields is not None:
+        check_folder(args.save_fields, "--save-fields")
     comm = getattr(args, "comm", None) or MPI.COMM_WORLD  # a sweep gives each task COMM_SELF
     bar = None
     if comm.rank == 0 and sys.stderr.isatty():
@@ -75,25 +75,57 @@ def run(args):
     finally:
         if bar is not None:
             bar.close()
-    if args.out and comm.rank == 0:
-        result.write_csv(args.out)
-    if args.profile:
-        rows = problems[0].profile()
-        if comm.rank == 0:
-            write_csv_atomic(args.profile, [f"# biofilm delaminate: deformed base at V={args.V_max!r}; "
-                                            "units r_i"], ["R", "r", "z", "kappa_over_delta_c"], rows)
+    # All of the call's files or none: the fields (written collectively by every rank) go to a hidden
+    # sibling folder first; the CSVs are written in one transaction on rank 0, and only when that
+    # succeeds are the field files moved into --save-fields.
+    staged = None
     if args.save_fields:
         from continuum.fem import _dolfinx as dfx
 
         problem = problems[0]
-        os.makedirs(args.save_fields, exist_ok=True)
+        target = os.path.abspath(args.save_fields)
+        staged = comm.bcast(os.path.join(os.path.dirname(target), f".tmp-fields-{os.getpid()}-"
+                                         + os.path.basename(target)) if comm.rank == 0 else None)
         u = problem.w.sub(0).collapse()
         u.name = "displacement"
-        dfx.write_fields(os.path.join(args.save_fields, "delamination.pvd"), problem.mesh,
+        dfx.write_fields(os.path.join(staged, "delamination.pvd"), problem.mesh,
                          {"displacement": u, "kappa": problem.kappa})
+    rows = problems[0].profile() if args.profile else None
+    failure = None
+    if comm.rank == 0:
+        try:
+            with transaction():
+                if args.out:
+                    result.write_csv(args.out)
+                if args.profile:
+                    write_csv_atomic(args.profile, [f"# biofilm delaminate: deformed base at V={args.V_max!r}; "
+                                                    "units r_i"], ["R", "r", "z", "kappa_over_delta_c"], rows)
+                if staged is not None:
+                    _publish_folder(staged, args.save_fields)
+        except BaseException as exc:
+            failure = exc
+        finally:
+            if staged is not None:
+                shutil.rmtree(staged, ignore_errors=True)
+    failed = comm.bcast(failure is not None)
+    if failure is not None:
+        raise failure
+    if failed:
+        raise OSError("rank 0 could not write the output files")
     summary = result.summary()
     if args.out:
         summary["csv"] = args.out
     if args.profile:
         summary["profile"] = args.profile
     return summary
+
+
+def _publish_folder(staged, target):
+    """Move the files of ``staged`` into ``target`` (created if missing), replacing only regular files."""
+    os.makedirs(target, exist_ok=True)
+    for name in sorted(os.listdir(staged)):
+        dest = os.path.join(target, name)
+        if os.path.lexists(dest) and not os.path.isfile(dest):
+            raise ValueError(f"--save-fields: {dest} exists and is not a regular file")
+    for name in sorted(os.listdir(staged)):
+        os.replace(os.path.join(staged, name), os.path.join(target, name))

@@ -271,3 +271,23 @@ def test_unstable_jump_is_detected_and_its_energy_released():
 def test_stable_path_has_no_jumps(stiff_path):
     result, _ = stiff_path
     assert result.jumps == [] and result.samples[-1].released == 0.0
+
+
+def test_cli_writes_all_of_its_files_or_none(run_cli, tmp_path):
+    # --save-fields whose target already holds a folder named like the field file: the fields cannot be
+    # published after the solve, so neither the trajectory CSV nor the profile may appear either
+    fields = tmp_path / "fields"
+    (fields / "delamination.pvd").mkdir(parents=True)
+    args = ("delaminate", "--M", "10", "--V-max", "0.9", "--level", "0", "--per-decade", "4",
+            "--out", str(tmp_path / "t.csv"), "--profile", str(tmp_path / "p.csv"),
+            "--save-fields", str(fields))
+    code, out, err = run_cli(*args)
+    assert code == 2, err
+    assert err.startswith("error: ") and err.count("\n") == 1
+    assert sorted(os.listdir(tmp_path)) == ["fields"]
+    assert os.listdir(fields) == ["delamination.pvd"]
+    # and with a clean target all three appear
+    code, out, err = run_cli(*args[:-1], str(tmp_path / "fields2"))
+    assert code == 0, err
+    assert {"t.csv", "p.csv", "fields2"} <= set(os.listdir(tmp_path))
+    assert any(name.endswith(".pvd") for name in os.listdir(tmp_path / "fields2"))
