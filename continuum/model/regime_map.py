@@ -221,10 +221,13 @@ class RegimeMap:
 
 
 _AXIS_MAX = {"M": M_MAX, "H": H_MAX}
+#: Smallest H on a regime map (its log axis has no H = 0; eq. (14) with H = 1e-12 is already the
+#: quasi-static limit to the map's resolution).
+MAP_H_MIN = 1e-12
 
 
 def grid_axis(name, lo, hi, n, *, names=None):
-    """Log-spaced axis with validation (0 < lo < hi <= M_MAX or H_MAX, M >= M_MIN,
+    """Log-spaced axis with validation (0 < lo < hi <= M_MAX or H_MAX, M >= M_MIN, H >= MAP_H_MIN,
     1 <= n <= MAX_N; n == 1 allows lo == hi).
 
     ``names`` = (name of lo, name of hi, name of n) for the messages (the CLI's options).
@@ -232,7 +235,9 @@ def grid_axis(name, lo, hi, n, *, names=None):
     lo_name, hi_name, n_name = names or (f"{name} minimum", f"{name} maximum",
                                          f"number of {name} values")
     top = _AXIS_MAX.get(name, math.inf)
-    bottom = M_MIN if name == "M" else 0.0
+    # H has the same floor as M on the map: the compiled integrator divides by H, and H = 1e-308
+    # (or a subnormal) made it a ZeroDivisionError
+    bottom = {"M": M_MIN, "H": MAP_H_MIN}.get(name, 0.0)
     lo = validate.at_most(lo_name, validate.positive(lo_name, lo), top)
     hi = validate.at_most(hi_name, validate.positive(hi_name, hi), top)
     for label, value in ((lo_name, lo), (hi_name, hi)):
@@ -268,6 +273,9 @@ def final_states(M, H, V_f, ef=None, *, V0=None, rtol=MAP_RTOL, atol=MAP_ATOL, V
         raise ValueError("M must be finite and > 0")
     if not (np.all(np.isfinite(H)) and np.all(H > 0)):
         raise ValueError("H must be finite and > 0 on a regime map (log axis)")
+    for name, values, bottom in (("M", M, M_MIN), ("H", H, MAP_H_MIN)):
+        if values.size and values.min() < bottom:
+            raise ValueError(f"{name} must be >= {bottom:g} on a regime map, got {values.min()!r}")
     if V_star is None:
         V_star = _onsets(M, ef)
     V_star = np.ascontiguousarray(V_star, dtype=float).ravel()
