@@ -204,6 +204,9 @@ def predict(agarose_percent, eta=ETA_WILD_TYPE, *, volume=None, cells=None, g=G_
     if volume is None:
         cells = MATURE_CELLS if cells is None else validate.positive(n["cells"], cells)
         volume = cells_to_volume(cells)
+        if not volume > 0.0:
+            raise ValueError(f"{n['cells']} = {cells!r} gives a volume of 0 m^3 (below floating "
+                             f"point); it must exceed V0 = {growth.DEFAULT_V0:g} r_i^3")
     else:
         volume = validate.positive(n["volume"], volume)
     validate.non_negative(n["eta"], eta)
@@ -219,9 +222,12 @@ def predict(agarose_percent, eta=ETA_WILD_TYPE, *, volume=None, cells=None, g=G_
     except (OverflowError, ZeroDivisionError):
         raise ValueError(f"the inputs give H, M or V / r_i^3 beyond floating point {inputs}") from None
     if V_tilde <= growth.DEFAULT_V0:
-        given = n["volume"] if cells is None else f"{n['cells']} = {cells!r} (volume)"
-        raise ValueError(f"{given} must exceed V0 = {growth.DEFAULT_V0:g} r_i^3, got {volume!r} m^3 "
-                         f"{inputs}")
+        V0 = f"V0 = {growth.DEFAULT_V0:g} r_i^3"
+        if cells is None:
+            raise ValueError(f"{n['volume']} must exceed {V0}, got {volume!r} m^3 = {V_tilde:.3g} "
+                             f"r_i^3 {inputs}")
+        raise ValueError(f"{n['cells']} = {cells!r} gives {volume:.3g} m^3 = {V_tilde:.3g} r_i^3, "
+                         f"which must exceed {V0} {inputs}")
     if not V_tilde <= growth.V_MAX_LIMIT:
         raise ValueError(f"volume / r_i^3 must be <= {growth.V_MAX_LIMIT:g}, got {V_tilde:.4g} "
                          f"{inputs}")
