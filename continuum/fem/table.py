@@ -10,7 +10,9 @@ truncation at R_out corrected from a cheap mesh solved at larger R_out (err_trun
 gel-volume defect as err_incomp; the large-x asymptote f = p_inf x - 2 c x^(1/2) + d fitted over
 several ranges and meshes (:func:`large_x_asymptotics`), written into the header and as
 ``source=asymptote`` rows beyond the FEM range. Under ``mpirun -n K`` whole paths (meshes) are spread
-over the ranks, longest first.
+over the ranks, longest first (:func:`schedule`; measured faster than :mod:`biofilm.sweep`'s runner on
+the same paths, see the comment above it); each path is a :func:`path_points` dict run by
+:func:`run_path`, so another engine can run them (``build_extrapolated_table(run_paths=...)``).
 
 **Richardson** (:func:`build_table`, ``--method richardson``, the issue-3 table): two refinement
 levels of the default Taylor-Hood mesh,
@@ -37,7 +39,8 @@ from biofilm import validate
 from biofilm.files import atomic_open
 
 __all__ = ["default_x", "fem_path", "asymptotic_fit", "asymptote", "build_table", "write_csv",
-           "extrapolation_weights", "extrapolate", "incompressibility_measure", "path_tasks", "schedule",
+           "extrapolation_weights", "extrapolate", "incompressibility_measure", "path_tasks", "path_points",
+           "run_path", "path_cost", "schedule",
            "build_extrapolated_table", "large_x_asymptotics", "asymptote_error",
            "extend_with_asymptote", "extrapolated_header"]
 
@@ -338,10 +341,57 @@ def path_tasks(cells=CELLS, quarters=QUARTERS, truncation=TRUNCATION_QUARTERS,
     return tasks
 
 
+def path_points(xs, tasks, short, quarters=QUARTERS, near_x_max=NEAR_X_MAX, nu=0.5, element=ELEMENT):
+    """One JSON-serialisable dict per path of ``tasks`` (the input of :func:`run_path`), longest first.
+
+    ``short`` are the paths that stop at ``near_x_max``; ``xs`` the sorted table abscissae.
+    """
+    xs = [float(x) for x in np.sort(np.asarray(xs, dtype=float))]
+    cost = {t: path_cost(t, short) for t in tasks}
+    return [{"n": int(n), "m": int(m), "xs": [x for x in xs if x <= near_x_max] if (n, m) in short else xs,
+             "measure": m == quarters, "nu": float(nu), "element": element}
+            for n, m in sorted(tasks, key=lambda t: -cost[t])]
+
+
+def run_path(point, progress=None):
+    """Walk one mesh's path (a dict of :func:`path_points`); {n, m, rows, failure, seconds}.
+
+    Module-level and with a JSON-serialisable argument and result, so any engine can run it (a rank of
+    :func:`build_extrapolated_table`, a worker of :func:`biofilm.sweep.run_sweep`).
+    """
+    from meshes.blister import square_R_out
+
+    t0 = time.perf_counter()
+    n, m = int(point["n"]), int(point["m"])
+    rows, failure = fem_path(point["xs"], 0, nu=point["nu"], R_out=square_R_out(m), cells_per_quarter=n,
+                             xi_cells=m * n, progress=progress,
+                             measure=incompressibility_measure if point["measure"] else None,
+                             factorization=FACTORIZATION, **ELEMENTS[point["element"]])
+    return {"n": n, "m": m, "rows": rows, "failure": failure, "seconds": time.perf_counter() - t0}
+
+
 #: Cost of a path that stops at NEAR_X_MAX relative to a whole one (20 cells: 8.7 s of 40 s).
 NEAR_PATH_COST = 0.22
 
 
+def path_cost(task, short=()):
+    """Estimated cost of a path (n cells a quarter, m quarters): n^2.2 m (see :func:`schedule`)."""
+    return task[0] ** 2.2 * task[1] * (NEAR_PATH_COST if task in short else 1.0)
+
+
+# The schedule against biofilm.sweep's runner on the same paths (issue 17): `python -m
+# benchmarks.f_table_engines` (the default table's 10 paths; this schedule under `mpirun -n 2` against
+# run_sweep under `mpirun -n 3 python -m mpi4py.futures`, 2 workers + the manager, end to end, rows byte
+# for byte equal), machine C (2-core AMD EPYC VM shared with other jobs), 2026-12-17:
+#   mpirun's default binding, 2 samples, load 8.1-9.6: this schedule 156.4 s, 156.3 s; runner 255.2 s, 255.3 s
+#   3rd sample, default binding, load 1.9-3.2 (one other job on a core): 117.3 s against 211.4 s
+#   both bound to cores (--bind core), load 5.6-8.4: 150.0 s against 163.7 s
+#   neither bound (--bind none), load 7.9 falling to 3.9: 181.7 s against 155.8 s
+# Kept: as launched (`mpirun -n 2 biofilm f-table` against `mpirun -n 3 python -m mpi4py.futures ...`) it is
+# faster. It knows the costs up front and its longest-first split is within 1 % of half the estimated total (so a
+# dynamic queue has nothing to balance), it has no manager process, and mpirun binds its 2 ranks to the
+# 2 cores, whereas 3 ranks on 2 cores run unbound (oversubscribed); with the same binding the two are
+# within the noise of the shared machine.
 def schedule(tasks, size, short=()):
     """Longest-first assignment of the paths to ``size`` ranks (``short``: paths to NEAR_X_MAX).
 
@@ -349,7 +399,7 @@ def schedule(tasks, size, short=()):
     grow like n^2.1 (dofs like n^2 m, plus more Newton iterations on finer meshes).
     """
     loads, owner = [0.0] * size, {}
-    cost = {t: t[0] ** 2.2 * t[1] * (NEAR_PATH_COST if t in short else 1.0) for t in tasks}
+    cost = {t: path_cost(t, short) for t in tasks}
     for task in sorted(tasks, key=lambda t: -cost[t]):
         k = int(np.argmin(loads))
         owner[task] = k
@@ -360,7 +410,7 @@ def schedule(tasks, size, short=()):
 def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUNCATION_QUARTERS,
                              nu=0.5, comm=MPI.COMM_WORLD, show_progress=True, element=None,
                              truncation_cells=TRUNCATION_CELLS, near_cells=None,
-                             near_x_max=NEAR_X_MAX):
+                             near_x_max=NEAR_X_MAX, run_paths=None):
     """Rows (on rank 0; None elsewhere) and a summary of the extrapolated table.
 
     Every mesh of ``cells`` is walked once through all x (one path, serial, on one rank; the paths are
@@ -372,6 +422,10 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
     (solved at every quarter in between; err_trunc is the geometric remainder beyond the largest, see
     :func:`_truncation`); err_incomp is p |dV_gel| of the finest mesh
     (:func:`incompressibility_measure`). err_f is their root sum of squares.
+
+    ``run_paths``, if given, is a function that computes a list of :func:`path_points` (each by
+    :func:`run_path`, in any order and on any engine) and returns their results; then ``comm`` is not
+    used and the table is returned on the calling process.
     """
     from meshes.blister import square_R_out
 
@@ -390,31 +444,33 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
     near_x_max = validate.finite("near-x-max", near_x_max) if near_cells else -math.inf
     tasks = path_tasks(cells, quarters, truncation, truncation_cells, near_cells)
     short = {(n, quarters) for n in near_cells if n not in cells}
-    owner = schedule(tasks, comm.size, short)
-    mine = [t for t in tasks if owner[t] == comm.rank]
-    progress = None
-    if show_progress and comm.rank == 0:
-        from tqdm import tqdm
-
-        total = sum(np.count_nonzero(xs <= near_x_max) if t in short else len(xs) for t in mine)
-        progress = tqdm(total=total, desc="f-table", unit="pt", file=sys.stderr)
+    points = path_points(xs, tasks, short, quarters, near_x_max, nu, element)
     t0 = time.perf_counter()
-    results = {}
-    for n, m in mine:
-        t1 = time.perf_counter()
-        measure = incompressibility_measure if m == quarters else None
-        rows, failure = fem_path(xs[xs <= near_x_max] if (n, m) in short else xs, 0, nu=nu, R_out=square_R_out(m), cells_per_quarter=n,
-                                 xi_cells=m * n, progress=progress, measure=measure,
-                                 factorization=FACTORIZATION, **ELEMENTS[element])
-        results[(n, m)] = (rows, failure, time.perf_counter() - t1)
-    if progress is not None:
-        progress.close()
-    gathered = comm.gather(results, root=0)
-    if comm.rank != 0:
-        return None, None
-    paths = {}
-    for part in gathered:
-        paths.update(part)
+    if run_paths is not None:
+        # another engine (e.g. biofilm.sweep, benchmarks/f_table_engines.py) runs the same points
+        paths = {(r["n"], r["m"]): (r["rows"], r["failure"], r["seconds"])
+                 for r in run_paths(points)}
+    else:
+        owner = schedule(tasks, comm.size, short)
+        mine = [p for p in points if owner[(p["n"], p["m"])] == comm.rank]
+        progress = None
+        if show_progress and comm.rank == 0:
+            from tqdm import tqdm
+
+            progress = tqdm(total=sum(len(p["xs"]) for p in mine), desc="f-table", unit="pt",
+                            file=sys.stderr)
+        results = {}
+        for p in mine:
+            r = run_path(p, progress=progress)
+            results[(r["n"], r["m"])] = (r["rows"], r["failure"], r["seconds"])
+        if progress is not None:
+            progress.close()
+        gathered = comm.gather(results, root=0)
+        if comm.rank != 0:
+            return None, None
+        paths = {}
+        for part in gathered:
+            paths.update(part)
     by_x = {key: {r["x"]: r for r in rows} for key, (rows, _, _) in paths.items()}
     radii = list(range(quarters, max(truncation) + 1))
     table = []
