@@ -62,8 +62,8 @@ def agarose_modulus(percent, name="agarose percent"):
         What the messages call ``percent`` (the CLI: ``--agarose``).
     """
     percent = validate.in_range(name, percent, 0.0, 100.0, lo_open=True, hi_open=True)
-    c = percent / 100.0
-    mu = 10.0 ** (AGAROSE_SLOPE * math.log10(c) + AGAROSE_INTERCEPT)
+    c = percent / 100.0  # 0 for a subnormal percent (5e-324): log10 would be a math domain error
+    mu = 10.0 ** (AGAROSE_SLOPE * math.log10(c) + AGAROSE_INTERCEPT) if c > 0.0 else 0.0
     if mu <= 0.0:
         raise ValueError(f"agarose percent = {percent!r} gives mu = 0 Pa (below floating point): "
                          f"{name} must be larger")
@@ -237,6 +237,9 @@ def predict(agarose_percent, eta=ETA_WILD_TYPE, *, volume=None, cells=None, g=G_
             raise ValueError(f"{name} must be <= {top:g}, got {value:.4g} {inputs}")
     if not M > 0.0:
         raise ValueError(f"M = 3 mu r_i / (2 pi Gamma) must be > 0, got {M!r} {inputs}")
+    if M < growth.M_MIN:  # growth.integrate would refuse it naming M, not the inputs
+        raise ValueError(f"M = 3 mu r_i / (2 pi Gamma) must be >= {growth.M_MIN:g}, got {M:.4g} "
+                         f"{inputs}")
     validate.warn_outside(n["agarose"], agarose_percent, *AGAROSE_CALIBRATED,
                           "the agarose rheology's calibrated range")
     traj = growth.integrate(params.H, params.M, V_tilde, method=method, ef=ef)
