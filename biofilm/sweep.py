@@ -44,7 +44,7 @@ from biofilm.errors import SolverError
 from biofilm.files import jsonable, write_csv_atomic, write_json_atomic
 
 __all__ = ["load_spec", "expand_spec", "point_key", "pool_workers", "check_launch", "run_sweep",
-           "run_point", "merge", "threads_per_task", "read_records", "provenance", "EXIT_BAD_INPUT", "EXIT_SOLVER",
+           "run_point", "merge", "threads_per_task", "read_records", "study_results", "provenance", "EXIT_BAD_INPUT", "EXIT_SOLVER",
            "EXIT_OTHER", "TIMING_KEYS"]
 
 EXIT_BAD_INPUT, EXIT_SOLVER, EXIT_OTHER = 2, 3, 1
@@ -419,3 +419,24 @@ def run_sweep(points, task, out_dir, *, retry_failed=False, task_index=None, pro
     if complete:
         write_json_atomic(os.path.join(out_dir, "summary.json"), summary)
     return summary
+
+
+def study_results(points, task, out_dir, label, what="point"):
+    """A study's sweep: run ``points`` (failed ones again), then their results in point order.
+
+    ``label`` names the progress bar (the study); ``what`` names a point in the error message.
+
+    Returns ``(results, summary)``; a point that fails is a :class:`biofilm.errors.SolverError` naming
+    every failure and where its record is, because a study's figure needs all of its points.
+    """
+    import sys
+
+    from biofilm.errors import SolverError
+
+    summary = run_sweep(points, task, out_dir, retry_failed=True, progress=sys.stderr.isatty(),
+                        label=label)
+    if summary["failed"]:
+        raise SolverError(f"{summary['failed']} {what}(s) failed (records under {out_dir}): "
+                          + "; ".join(f["error"] for f in summary["failed_points"]))
+    found = read_records(out_dir, points)
+    return [found[i]["result"] for i in range(len(points))], summary

@@ -30,7 +30,6 @@ public APIs are used.
 
 import math
 import os
-import sys
 import time
 
 import numpy as np
@@ -39,7 +38,7 @@ from agents.params import N_PER_M, PA_S_PER_M, AgentParams
 from agents.simulation import Simulation
 from agents.threads import set_threads
 from biofilm.files import save_figure, write_csv_atomic, write_json_atomic
-from biofilm.sweep import read_records, run_sweep, threads_per_task
+from biofilm.sweep import study_results, threads_per_task
 from continuum.model import growth
 from continuum.model.energy_function import load_default
 from continuum.model.parameters import agarose_modulus, friction_number, modulus_number
@@ -126,17 +125,12 @@ def compare(generations, seed, out, progress=print):
     points = [{"gel": name, "agarose_percent": percent, "generations": generations, "seed": seed,
                "out": os.path.join(out, f"agents_{name}")} for name, percent in GELS.items()]
     colonies = os.path.join(out, "colonies")
-    swept = run_sweep(points, colony_task, colonies, retry_failed=True,
-                      progress=sys.stderr.isatty(), label="agents_vs_continuum")
-    if swept["failed"]:
-        raise RuntimeError(f"{swept['failed']} colony run(s) failed (records under {colonies}): "
-                           + "; ".join(f["error"] for f in swept["failed_points"]))
-    found = read_records(colonies, points)
+    results, _ = study_results(points, colony_task, colonies, "agents_vs_continuum", what="colony run")
     for i, (name, percent) in enumerate(GELS.items()):
         mu = agarose_modulus(percent)
         params = AgentParams(gel_E=gel_youngs_modulus(mu)).validate()
         groups = dimensionless_groups(params)
-        run = found[i]["result"]
+        run = results[i]
         cols = {k: _array(v) for k, v in run["cols"].items()}
         summary, wall = run["summary"], run["wall"]
         r_i = params.r_i

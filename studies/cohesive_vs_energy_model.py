@@ -45,7 +45,6 @@ relative difference once r_b >= 2, V* / V*(model), the largest energy-balance er
 """
 
 import os
-import sys
 import time
 
 import numpy as np
@@ -53,7 +52,7 @@ from mpi4py import MPI
 
 from continuum.fem.cohesive import delaminate
 from biofilm.files import save_figure, write_csv_atomic, write_json_atomic
-from biofilm.sweep import read_records, run_sweep
+from biofilm.sweep import study_results
 from continuum.model.growth import quasi_static_radius
 from studies import option_parser
 
@@ -164,13 +163,9 @@ def main(argv=None):
     points = [{"name": name, "M": M, "sigma": sigma, "V_max": V_max, "level": level,
                "per_decade": args.per_decade} for name, M, sigma, V_max, level in todo]
     cases_dir = os.path.join(args.out_dir, "cases")
-    swept = run_sweep(points, case_task, cases_dir, retry_failed=True,
-                      progress=sys.stderr.isatty(), label="cohesive_vs_energy_model")
-    if swept["failed"]:
-        raise RuntimeError(f"{swept['failed']} case(s) failed (records under {cases_dir}): "
-                           + "; ".join(f["error"] for f in swept["failed_points"]))
-    found = read_records(cases_dir, points)
-    records = sorted((found[i]["result"] for i in range(len(points))), key=lambda r: r["name"])
+    results, swept = study_results(points, case_task, cases_dir, "cohesive_vs_energy_model",
+                                   what="case")
+    records = sorted(results, key=lambda r: r["name"])
     summary = {"seconds": time.perf_counter() - t0, "mpi_ranks": swept["workers"], "cases": {}}
     for rec in records:
         entry = dict(rec["summary"], **compare(rec))

@@ -60,7 +60,7 @@ import numpy as np
 from mpi4py import MPI
 
 from biofilm.errors import ConvergenceError
-from biofilm.sweep import read_records, run_sweep
+from biofilm.sweep import study_results
 from continuum.fem.cohesive import CohesiveBlister, default_fine_radius, trajectory, volume_path
 from biofilm.files import save_figure, write_csv_atomic, write_json_atomic
 from continuum.model.growth import quasi_static_radius
@@ -231,13 +231,8 @@ def main(argv=None):
               "random_ell": args.random_ell}
     points = [{"kind": kind, "M": M, "extra": extra, **shared} for kind, M, extra in tasks]
     paths_dir = os.path.join(args.out_dir, "paths")
-    swept = run_sweep(points, path_task, paths_dir, retry_failed=True,
-                      progress=sys.stderr.isatty(), label="delamination_bifurcation")
-    if swept["failed"]:
-        raise RuntimeError(f"{swept['failed']} path(s) failed (records under {paths_dir}): "
-                           + "; ".join(f["error"] for f in swept["failed_points"]))
-    found = read_records(paths_dir, points)
-    records = [found[i]["result"] for i in range(len(points))]
+    records, swept = study_results(points, path_task, paths_dir, "delamination_bifurcation",
+                                   what="path")
     initiation = sorted((r for r in records if r["kind"] == "initiation"), key=lambda r: (r["A"], r["M"]))
     random_runs = sorted((r for r in records if r["kind"] == "random"), key=lambda r: r["seed"])
     thetas = [r["theta_final"] for r in random_runs]

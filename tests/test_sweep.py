@@ -104,3 +104,20 @@ def test_a_failed_point_is_recorded_and_the_others_complete(tmp_path):
                           if '"x": -1.0' in p.read_text()).read_text())
     assert rec["status"] == "failed" and rec["provenance"]["version"]
     assert {"numpy", "numba", "dolfinx", "git_commit", "host", "rank"} <= set(rec["provenance"])
+
+
+def _cube_or_fail(params):
+    if params["x"] < 0:
+        raise ValueError(f"x must be >= 0, got {params['x']}")
+    return {"y": params["x"] ** 3}
+
+
+def test_study_results_come_in_point_order_and_a_failure_is_a_solver_error(tmp_path):
+    from biofilm.errors import SolverError
+
+    points = [{"x": 3.0}, {"x": 1.0}, {"x": 2.0}]
+    results, summary = sweep.study_results(points, _cube_or_fail, str(tmp_path / "a"), "test")
+    assert [r["y"] for r in results] == [27.0, 1.0, 8.0] and summary["ok"] == 3
+    with pytest.raises(SolverError, match=r"1 path\(s\) failed .*x must be >= 0, got -1.0"):
+        sweep.study_results(points + [{"x": -1.0}], _cube_or_fail, str(tmp_path / "b"), "test",
+                            what="path")
