@@ -126,8 +126,26 @@ def _check_new_run_dir(out, overwrite):
                          "--overwrite to replace it")
 
 
+# what a ValueError of the API calls a value -> the option the user typed it as
+OPTION_OF = dict(PHYSICS, **{"generations": "--generations", "seed": "--seed",
+                             "checkpoint-every": "--checkpoint-every",
+                             "checkpoint-seconds": "--checkpoint-seconds", "threads": "--threads"})
+
+
 def run(args):
-    """Validate everything first, then run (or resume) and return the summary dict."""
+    """Validate everything first, then run (or resume) and return the summary dict; an error names
+    the option as typed (``--gel-stiffness``, not the field ``gel_E``)."""
+    try:
+        return _run(args)
+    except ValueError as exc:
+        message = str(exc)
+        for field, flag in OPTION_OF.items():
+            if message.startswith(field + " "):
+                raise ValueError(flag + message[len(field):]) from None
+        raise
+
+
+def _run(args):
     from agents.simulation import (Simulation, check_checkpoint_every, check_checkpoint_seconds,
                                    check_generations)
 

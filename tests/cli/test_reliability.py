@@ -344,3 +344,12 @@ def test_a_closed_stdout_pipe_is_one_error_line_not_a_traceback():
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=120) == 2
     assert err.splitlines() == ["error: stdout: the reader closed the pipe"], err
+
+
+@pytest.mark.parametrize("option, value", [("--gel-stiffness", "0"), ("--friction", "-1"),
+                                           ("--generations", "17"), ("--seed", "-2"), ("--E0", "nan")])
+def test_agents_errors_name_the_option_as_typed(run_cli, tmp_path, option, value):
+    code, out, err = run_cli("agents", f"{option}={value}", "--no-progress", "--json", cwd=tmp_path)
+    assert code == 2 and out == ""
+    assert err.startswith(f"error: {option} ") and err.count("\n") == 1, err
+    assert os.listdir(tmp_path) == []
