@@ -110,7 +110,7 @@ def main(argv=None):
         own, run = (os.path.join(args.out, f"{e}_{k}.csv") for e in ("own", "runner"))
         res["own_s"] = timed(["mpirun", *bind[0], "-n", "2", *me, "--engine", "own", "--csv", own])
         res["load_between"] = os.getloadavg()
-        res["runner_s"] = timed(["mpirun", *bind[1], "-n", "3", sys.executable, "-m", "mpi4py.futures",
+        res["runner_s"] = timed(["mpirun", "--oversubscribe", *bind[1], "-n", "3", sys.executable, "-m", "mpi4py.futures",
                                  "-m", "benchmarks.f_table_engines", "--engine", "runner", "--csv", run,
                                  "--records", os.path.join(args.out, f"records_{k}")])
         res["load_after"] = os.getloadavg()

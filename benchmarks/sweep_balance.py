@@ -105,7 +105,7 @@ def main(argv=None):
     res = {"load_before": os.getloadavg()}
     d = lambda name: os.path.join(args.out, name)  # noqa: E731
     res["serial_s"] = timed([sweep_cmd(path, d("serial"))])
-    res["pool_s"] = timed([["mpirun", "-n", "3", sys.executable, "-m", "mpi4py.futures", "-m", "biofilm",
+    res["pool_s"] = timed([["mpirun", "--oversubscribe", "-n", "3", sys.executable, "-m", "mpi4py.futures", "-m", "biofilm",
                             "sweep", path, "--out", d("pool"), "--no-progress"]])
     res["static_s"] = timed([sweep_cmd(halves[0], d("static")), sweep_cmd(halves[1], d("static"))])
     res["load_after_timing"] = os.getloadavg()

@@ -204,9 +204,6 @@ def main(argv=None):
     # gfortran buffers its stdout unit when it is not a terminal and would flush it at exit, after
     # fd 1 is restored; unbuffered, LSODA's messages leave while fd 1 points at stderr.
     os.environ.setdefault("GFORTRAN_UNBUFFERED_PRECONNECTED", "y")
-    # Numba's coloured messages start colorama, whose exit handler writes ESC[0m to the original
-    # stdout when it is a terminal, as every rank's stdout under mpirun is: stdout is the JSON only.
-    os.environ.setdefault("NUMBA_DISABLE_ERROR_MESSAGE_HIGHLIGHTING", "1")
     command = next((a for a in argv if not a.startswith("-")), None)
     parser, modules = build_parser(only=command)
     args = parser.parse_args(argv)

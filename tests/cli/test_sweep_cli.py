@@ -96,7 +96,7 @@ def test_grow_sweep_under_mpi4py_futures_matches_serial(run_cli, tmp_path):
     assert run_cli("sweep", spec, "--out", serial, "--no-progress")[0] == 0
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                OMPI_MCA_rmaps_base_oversubscribe="1")
-    proc = subprocess.run([mpirun, "-n", "3", sys.executable, "-m", "mpi4py.futures", "-m", "biofilm",
+    proc = subprocess.run([mpirun, "--oversubscribe", "-n", "3", sys.executable, "-m", "mpi4py.futures", "-m", "biofilm",
                            "sweep", spec, "--out", pooled, "--json", "--no-progress"],
                           capture_output=True, text=True, cwd=ROOT, env=env, timeout=600)
     assert proc.returncode == 0, proc.stderr
@@ -129,7 +129,7 @@ def test_finite_element_sweep_under_mpi4py_futures_runs_each_point_alone(run_cli
     out = str(tmp_path / "out")
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                OMPI_MCA_rmaps_base_oversubscribe="1")
-    proc = subprocess.run([mpirun, "-n", "3", sys.executable, "-m", "mpi4py.futures", "-m", "biofilm",
+    proc = subprocess.run([mpirun, "--oversubscribe", "-n", "3", sys.executable, "-m", "mpi4py.futures", "-m", "biofilm",
                            "sweep", spec, "--out", out, "--json", "--no-progress"],
                           capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
     assert proc.returncode == 0, proc.stderr
