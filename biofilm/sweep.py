@@ -180,8 +180,10 @@ def _mpi_env_size():
 def pool_workers():
     """Workers of ``mpi4py.futures``' shared pool when run under ``python -m mpi4py.futures``
     (the size of ``MPI.COMM_WORLD`` minus the manager), else 0. Never imports MPI otherwise."""
-    lib = sys.modules.get("mpi4py.futures._lib")
-    if lib is None or getattr(lib, "SharedPool", None) is None:
+    # python -m mpi4py.futures sets the module-level SharedPool of the package's core module before it
+    # runs ours; that module is _lib in mpi4py 3.1 (Debian 12) and _core in mpi4py 4 (Debian 13)
+    core = [sys.modules.get(f"mpi4py.futures.{name}") for name in ("_core", "_lib")]
+    if all(getattr(mod, "SharedPool", None) is None for mod in core):
         return 0
     from mpi4py import MPI
 
