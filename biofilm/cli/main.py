@@ -36,6 +36,7 @@ import importlib.util
 import json
 import os
 import sys
+import time
 import warnings
 
 from biofilm import __version__
@@ -71,6 +72,10 @@ class _Parser(argparse.ArgumentParser):
 def fail(message):
     """Print ``error: message`` on stderr (rank 0 under MPI) and exit with status 2."""
     _say(f"error: {message}")
+    sys.stderr.flush()
+    if _mpi_rank() != 0:
+        # Open MPI 5 ends the whole job when the first rank exits non-zero: let rank 0 print its line
+        time.sleep(2.0)
     sys.exit(2)
 
 
