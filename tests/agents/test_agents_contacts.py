@@ -342,3 +342,106 @@ def test_pairs_evaluated_once_give_both_cells_their_moments():
     scale = np.abs(f_ref).max()
     np.testing.assert_allclose(fc, f_ref, rtol=0, atol=1e-9 * scale)
     np.testing.assert_allclose(mc, m_ref, rtol=0, atol=1e-9 * scale * 5)
+
+
+# side by side along x, 1.4 um apart (overlap 0.2 um), the neighbour shifted by 0.4 um along the
+# axis, so the overlap of the two centre lines is [-0.6, 1] on cell i and its middle is off centre
+PARALLEL_I = (np.zeros(3), np.array([1.0, 0.0, 0.0]), 2.0)
+PARALLEL_J_CENTRE, PARALLEL_J_LENGTH = np.array([0.4, 1.4, 0.0]), 2.0
+
+
+def _exact_arm_on_i(turn_axis, angle):
+    """Arclength on cell i of the true closest point to cell j turned by ``angle`` about
+    ``turn_axis``: about z (in the plane of the pair) j's end at t = -l/2 comes closest; about y
+    (out of that plane) j's centre does."""
+    if turn_axis == "z":
+        return PARALLEL_J_CENTRE[0] - 0.5 * PARALLEL_J_LENGTH * np.cos(angle)
+    return PARALLEL_J_CENTRE[0]
+
+
+@pytest.mark.parametrize("turn_axis", ["z", "y"])
+@pytest.mark.parametrize("angle", [1e-3, 3e-3, 1e-2, 3e-2, 0.05, 0.06, 0.07, 0.1])
+def test_nearly_parallel_contact_against_the_energy_gradient(turn_axis, angle):
+    """The blended contact (docs/agents.md, eq. (1)): the overlap, hence the force's magnitude, is
+    the true one, so |F| is that of the energy gradient; its direction, between the blended points,
+    leans from the gradient's by at most about half the angle between the axes (the blended points
+    face each other across the mean axis, the true pair across i's own axis); and the moment is the
+    gradient's with the contact point moved from the true closest point s* to the documented blend
+    s_b = s_m + w (s* - s_m), s_m the middle of the overlap, w = clip((sin^2 - T/2) / (T/2), 0, 1),
+    T = NEARLY_PARALLEL. Outside the band (0.1 rad) force and moment are the gradient's."""
+    ci, ni, li = PARALLEL_I
+    axis = {"z": np.array([0.0, 0.0, 1.0]), "y": np.array([0.0, 1.0, 0.0])}[turn_axis]
+    cj, nj, lj = PARALLEL_J_CENTRE, rotate(ni, axis, angle), PARALLEL_J_LENGTH
+    r = np.array(cell_cell_contact(ci, ni, li, cj, nj, lj, R, E0, EC, DC))
+    force, moment = r[:3], r[3:6]
+    h = 1e-7
+    grad_f = np.array([-(_cc_energy(ci + h * e, ni, li, cj, nj, lj)
+                         - _cc_energy(ci - h * e, ni, li, cj, nj, lj)) / (2 * h)
+                       for e in np.eye(3)])
+    grad_m = np.array([-(_cc_energy(ci, rotate(ni, e, h), li, cj, nj, lj)
+                         - _cc_energy(ci, rotate(ni, e, -h), li, cj, nj, lj)) / (2 * h)
+                       for e in np.eye(3)])
+    size = np.linalg.norm(grad_f)
+    fd_error = 1e-6 * size  # central differences at h = 1e-7 on energies of ~50 pN um
+
+    s_true = _exact_arm_on_i(turn_axis, angle)
+    # the energy depends only on the true shortest distance: its moment acts at s*
+    np.testing.assert_allclose(grad_m, s_true * np.cross(ni, grad_f), atol=fd_error * li)
+
+    assert np.linalg.norm(force) == pytest.approx(size, rel=1e-6)
+    lean = np.arccos(np.clip(force.dot(grad_f) / (np.linalg.norm(force) * size), -1.0, 1.0))
+    assert lean <= 0.55 * angle + 1e-6
+
+    sin2 = np.sin(angle) ** 2
+    # j's ends project onto i's axis at cj_x -+ (lj/2) cos(angle); the overlap is clipped to i
+    reach = 0.5 * lj * np.cos(angle)
+    middle = 0.5 * (max(cj[0] - reach, -0.5 * li) + min(cj[0] + reach, 0.5 * li))
+    w = min(max((sin2 - 0.5 * NEARLY_PARALLEL) / (0.5 * NEARLY_PARALLEL), 0.0), 1.0)
+    s_blend = middle + w * (s_true - middle)
+    np.testing.assert_allclose(moment, s_blend * np.cross(ni, force), atol=1e-9 * size)
+    # so the moment departs from the gradient's by the move of the contact point, and by the lean
+    departure = moment - grad_m - (s_blend - s_true) * np.cross(ni, force)
+    assert np.linalg.norm(departure) <= abs(s_true) * np.linalg.norm(force - grad_f) + 2 * fd_error * li
+    if sin2 >= NEARLY_PARALLEL:
+        np.testing.assert_allclose(force, grad_f, rtol=1e-6, atol=fd_error)
+        np.testing.assert_allclose(moment, grad_m, rtol=1e-6, atol=fd_error * li)
+
+
+def _has_nearly_parallel_contact(i, cpos, cori, clen):
+    for j in range(len(cpos)):
+        if j != i:
+            r = cell_cell_contact(cpos[i], cori[i], clen[i], cpos[j], cori[j], clen[j], R, E0, EC, DC)
+            if r[7] > 0 and 1 - cori[i].dot(cori[j]) ** 2 < NEARLY_PARALLEL:
+                return True
+    return False
+
+
+def test_assembled_moments_are_the_orientation_gradient_of_the_total_energy():
+    # turning one cell by a small angle about each axis changes the energy of the whole scene (its
+    # cell, gel and glass contacts) by minus the assembled moment times the angle
+    rng = np.random.default_rng(18)
+    kp = pack(P, 1000.0)
+    scene = list(random_gel_scene(rng, n_cells=30, n_gel=40))
+    fc, mc, fg, area, en = _assemble(scene, True, kp)
+    cpos, cori, clen = scene[:3]
+    h = 1e-6
+
+    def total(sc):
+        return _assemble(sc, True, kp)[4].sum()
+
+    # cells that touch something (a moment to test), none in the nearly parallel band
+    candidates = [i for i in range(30) if np.abs(mc[i]).max() > 1.0
+                  and not _has_nearly_parallel_contact(i, cpos, cori, clen)]
+    assert len(candidates) >= 8
+    glass = 0
+    for i in candidates[:8]:
+        glass += cpos[i, 2] - 0.5 * clen[i] * abs(cori[i, 2]) < R
+        for k, axis in enumerate(np.eye(3)):
+            plus, minus = [s.copy() for s in scene], [s.copy() for s in scene]
+            plus[1][i] = rotate(cori[i], axis, h)
+            minus[1][i] = rotate(cori[i], axis, -h)
+            fd = (total(plus) - total(minus)) / (2 * h)
+            assert mc[i, k] == pytest.approx(-fd, rel=1e-4, abs=1e-4 * np.abs(mc).max())
+        # no moment about the cell's own axis (turning about it leaves the cell as it is)
+        assert abs(mc[i].dot(cori[i])) <= 1e-9 * np.abs(mc[i]).max()
+    assert glass >= 1
