@@ -7,13 +7,20 @@ anything is written (the top-level CLI prints ``error: ...`` and exits with stat
 Options whose default is ``None`` here are the ones a resumed run checks against its checkpoint: only
 an option the user typed counts, and one that differs from the run's value is refused (a resumed run
 keeps its seed and physics; ``--generations`` may only grow).
+
+The summary holds the run's parameters mapped onto the continuum model's (``continuum_parameters``:
+M, H, mu, nu, sigma_max / mu, u_c / r_i; :mod:`agents.continuum_map`), to place the run on the
+regime map.
 """
 
+import math
 import os
+import sys
 
 from biofilm import validate
 
-from agents.params import AgentParams
+from agents.continuum_map import bond_opening, continuum_of, interface_strength
+from agents.params import N_PER_M, AgentParams
 from agents.threads import set_threads
 
 DEFAULT_GENERATIONS = 10
@@ -24,6 +31,9 @@ DEFAULT_CHECKPOINT_SECONDS = 60.0
 PHYSICS = (("gel_E", "--gel-stiffness"), ("eta", "--friction"), ("tolerance", "--tolerance"),
            ("R_c", "--R-c"), ("E0", "--E0"), ("Ec", "--Ec"), ("dt_initial", "--dt"),
            ("gel_freeze_distance", "--freeze-distance"))
+# options that set a field in other units or through another field: the gel-glass interface
+INTERFACE = (("Gamma", "--toughness"), ("r_i", "--defect-radius"),
+             ("gel_bond_opening", "--interface-strength"))
 
 
 def configure(parser):
@@ -39,6 +49,17 @@ def configure(parser):
     parser.add_argument("--friction", dest="eta", type=float, default=None,
                         help=f"cell-glass friction eta in pN h/um^3 (default {d.eta:g}; "
                              "1 pN h/um^3 = 3.6e9 Pa s/m)")
+    parser.add_argument("--toughness", type=float, default=None,
+                        help="gel-glass adhesion energy Gamma in N/m (default "
+                             f"{d.Gamma / N_PER_M:g}; 1 N/m = 1e6 pN/um)")
+    parser.add_argument("--defect-radius", dest="defect_radius", type=float, default=None,
+                        help=f"radius r_i of the initial gel-glass defect in um (default {d.r_i:g})")
+    default_strength = interface_strength(d.Gamma, d.gel_bond_opening)
+    parser.add_argument("--interface-strength", dest="interface_strength", type=float, default=None,
+                        help="peak traction of a gel-glass bond in Pa: the bond opening at break "
+                             "becomes u_c = 2 Gamma / strength (default: u_c = "
+                             f"{d.gel_bond_opening:g} um, {default_strength:g} Pa with the default "
+                             "Gamma)")
     parser.add_argument("--no-gel", action="store_true", help="no confining gel")
     parser.add_argument("--out", default=None,
                         help="output directory (default: write nothing); a new run needs it empty "
@@ -76,6 +97,28 @@ def configure(parser):
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
+def _interface_values(args, values):
+    """Gamma, r_i and gel_bond_opening of ``values`` replaced by the interface options the user gave
+    (checked in the units they were typed in: a field's message would show pN/um)."""
+    toughness = getattr(args, "toughness", None)
+    if toughness is not None:
+        validate.positive("--toughness", toughness)
+        # the field is in pN/um, 1e6 times the number typed: it must stay finite
+        largest = sys.float_info.max / N_PER_M
+        values["Gamma"] = validate.at_most("--toughness", toughness, largest) * N_PER_M
+    radius = getattr(args, "defect_radius", None)
+    if radius is not None:
+        values["r_i"] = validate.positive("--defect-radius", radius)
+    strength = getattr(args, "interface_strength", None)
+    if strength is not None:
+        opening = bond_opening(values["Gamma"], validate.positive("--interface-strength", strength))
+        if not (math.isfinite(opening) and opening > 0.0):
+            raise ValueError(f"--interface-strength {strength!r} Pa gives a bond opening u_c = 2 Gamma "
+                             f"/ strength = {opening!r} um with Gamma = {values['Gamma']:g} pN/um: "
+                             "it must be a positive finite length")
+        values["gel_bond_opening"] = opening
+
+
 def _params(args, base=None):
     """AgentParams from ``base`` (default: the defaults) with the options the user gave."""
     values = (base or AgentParams()).to_dict()
@@ -83,9 +126,24 @@ def _params(args, base=None):
         value = getattr(args, name, None)
         if value is not None:
             values[name] = value
+    _interface_values(args, values)
     if base is None:
         values["gel"] = not args.no_gel
     return AgentParams(**values).validate()
+
+
+def continuum_parameters(params):
+    """The run's parameters as the continuum model's (:func:`agents.continuum_map.continuum_of`):
+    M, H, mu (Pa), nu, sigma_max / mu and u_c / r_i. The gel's groups are None without a gel, and
+    all are None when Gamma or r_i is 0 (eq. (14) divides by Gamma; r_i is its length unit)."""
+    keys = ("M", "H", "mu_Pa", "nu", "sigma_max_over_mu", "critical_opening_over_r_i")
+    if params.Gamma <= 0.0 or params.r_i <= 0.0:
+        return dict.fromkeys(keys)
+    c = continuum_of(params)
+    out = dict(zip(keys, (c.M, c.H, c.mu, c.nu, c.sigma_max_over_mu, c.critical_opening_over_r_i)))
+    if not params.gel:
+        out.update(dict.fromkeys(k for k in keys if k != "H"))
+    return out
 
 
 def _given(args, name, default):
@@ -102,6 +160,15 @@ def _refuse_conflicts(args, sim, params):
     for name, flag in PHYSICS:
         if getattr(args, name, None) is not None and getattr(params, name) != getattr(sim.params, name):
             clash.append(f"{flag} {getattr(params, name):g} (run: {getattr(sim.params, name):g})")
+    # the interface options in the units they are typed in
+    run = sim.params
+    typed = {"Gamma": (args.toughness, run.Gamma / N_PER_M), "r_i": (args.defect_radius, run.r_i),
+             "gel_bond_opening": (args.interface_strength,
+                                  interface_strength(run.Gamma, run.gel_bond_opening))}
+    for name, flag in INTERFACE:
+        value, was = typed[name]
+        if value is not None and getattr(params, name) != getattr(run, name):
+            clash.append(f"{flag} {value:g} (run: {was:g})")
     if args.no_gel and sim.params.gel:
         clash.append("--no-gel (run: with gel)")
     if clash:
@@ -136,13 +203,22 @@ def run(args):
     """Validate everything first, then run (or resume) and return the summary dict; an error names
     the option as typed (``--gel-stiffness``, not the field ``gel_E``)."""
     try:
-        return _run(args)
+        summary = _run(args)
     except ValueError as exc:
         message = str(exc)
         for field, flag in OPTION_OF.items():
             if message.startswith(field + " "):
                 raise ValueError(flag + message[len(field):]) from None
         raise
+    return summary
+
+
+def _summary_with_continuum(sim):
+    # mapped before the run, so that nothing can fail between the run and its summary
+    mapped = continuum_parameters(sim.params)
+    summary = sim.run()
+    summary["continuum_parameters"] = mapped
+    return summary
 
 
 def _run(args):
@@ -169,7 +245,7 @@ def _run(args):
         _refuse_conflicts(args, sim, _params(args, base=sim.params))
         if args.generations is not None:
             sim.extend_to(generations)
-        return sim.run()
+        return _summary_with_continuum(sim)
     params = _params(args)
     if args.out:
         _check_new_run_dir(args.out, args.overwrite)
@@ -182,4 +258,4 @@ def _run(args):
         if os.path.isdir(args.out):
             io.remove_run_files(args.out)
         os.makedirs(args.out, exist_ok=True)
-    return sim.run()
+    return _summary_with_continuum(sim)

@@ -1,6 +1,7 @@
 """Runs: determinism, checkpoint/resume (also after SIGKILL), CLI errors, frozen far gel vs full gel."""
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -90,7 +91,11 @@ def _cli(*args, **kw):
                                  ["--Ec", "-5"], ["--dt", "0"], ["--gel-stiffness", "-3"],
                                  ["--friction", "-1"], ["--generations", "2.5"],
                                  ["--tolerance", "0"], ["--threads", "0"], ["--threads", "1.5"],
-                                 ["--threads", "100000"]])
+                                 ["--threads", "100000"], ["--toughness", "0"],
+                                 ["--toughness", "-0.02"], ["--toughness", "1e303"],
+                                 ["--defect-radius", "0"], ["--defect-radius", "nan"],
+                                 ["--interface-strength", "0"], ["--interface-strength", "inf"],
+                                 ["--interface-strength", "1e-320"]])
 def test_bad_parameters_exit_2_and_write_nothing(tmp_path, bad):
     out = tmp_path / "out"
     res = _cli(*bad, "--out", str(out), "--json", "--generations", "1") if "--generations" not in bad \
@@ -99,6 +104,33 @@ def test_bad_parameters_exit_2_and_write_nothing(tmp_path, bad):
     assert res.stderr.startswith("error: ") and len(res.stderr.strip().splitlines()) == 1
     assert res.stdout == ""
     assert not out.exists()
+
+
+@pytest.mark.parametrize("bad", [["--toughness", "-1"], ["--toughness", "1e303"],
+                                 ["--defect-radius", "-5"], ["--interface-strength", "0"],
+                                 ["--interface-strength", "1e305", "--toughness", "1e-300"]])
+def test_interface_options_are_named_in_their_error(bad):
+    res = _cli(*bad, "--generations", "0", "--no-progress", "--json")
+    assert res.returncode == 2 and res.stdout == ""
+    assert res.stderr.startswith(f"error: {bad[0]} ") and len(res.stderr.strip().splitlines()) == 1
+
+
+def test_json_reports_the_continuum_parameters_of_the_options():
+    # 0.01 N/m = 1e4 pN/um; mu = 162.5e3 / 2.5 = 65 kPa; M = 3 mu r_i / (2 pi Gamma) with r_i = 8 um;
+    # H = 720 * 0.6 * 8^2 / (4e4) = 0.6912; u_c = 2 Gamma / 1e4 Pa = 2 um = r_i / 4
+    res = _cli("--generations", "0", "--gel-stiffness", "162.5e3", "--toughness", "0.01",
+               "--defect-radius", "8", "--interface-strength", "1e4", "--no-progress", "--json")
+    assert res.returncode == 0, res.stderr
+    mapped = json.loads(res.stdout)["continuum_parameters"]
+    assert mapped["mu_Pa"] == pytest.approx(65.0e3, rel=1e-15)
+    assert mapped["nu"] == 0.25
+    assert mapped["M"] == pytest.approx(3 * 65.0e3 * 8 / (2 * math.pi * 1e4), rel=1e-15)
+    assert mapped["H"] == pytest.approx(0.6912, rel=1e-15)
+    assert mapped["sigma_max_over_mu"] == pytest.approx(1e4 / 65.0e3, rel=1e-15)
+    assert mapped["critical_opening_over_r_i"] == pytest.approx(0.25, rel=1e-14)
+    without_gel = json.loads(_cli("--generations", "0", "--no-gel", "--no-progress", "--json").stdout)
+    assert without_gel["continuum_parameters"]["M"] is None
+    assert without_gel["continuum_parameters"]["H"] == pytest.approx(0.135, rel=1e-15)
 
 
 def test_cli_json_summary_and_outputs(tmp_path):

@@ -245,7 +245,8 @@ def test_mesh(rest, out):
 AGENT_PHYSICS = {"gel-stiffness": number(1e2, 1e5), "friction": number(1.0, 1e4),
                  "tolerance": number(1e-2, 1.0), "R-c": number(0.1, 0.79),
                  "E0": number(1e3, 1e5), "Ec": number(1e4, 1e6), "dt": number(1e-6, 1e-3),
-                 "freeze-distance": number(-10.0, 50.0)}
+                 "freeze-distance": number(-10.0, 50.0), "toughness": number(1e-3, 1.0),
+                 "defect-radius": number(0.5, 50.0), "interface-strength": number(1e2, 1e6)}
 AGENT_RUN = {"seed": st.one_of(st.integers(0, 2**70).map(str), wild()),
              "checkpoint-every": st.one_of(st.integers(1, 100).map(str), wild()),
              "checkpoint-seconds": st.one_of(st.floats(1e-3, 100.0).map(repr), wild()),
