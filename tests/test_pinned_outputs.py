@@ -33,4 +33,6 @@ def test_kernel_forces_and_energies_are_the_pinned_bits():
 def test_cli_json_results_are_the_pinned_bits(tmp_path):
     got = pinned.cli_outputs(str(tmp_path))
     for name in pinned.CLI_CALLS:
-        assert got[name] == EXPECTED["cli"][name], name
+        expected = EXPECTED["cli"][name]
+        unpinned = set(pinned.ADDED_SINCE_PIN.get(name, ())) - set(expected)
+        assert {k: v for k, v in got[name].items() if k not in unpinned} == expected, name

@@ -47,6 +47,9 @@ CLI_CALLS = {
 }
 VOLATILE = {"seconds", "wall_seconds", "elapsed", "elapsed_s", "time_s", "runtime_s", "out", "files",
             "threads", "steps_per_second", "version", "commit"}
+# name -> keys its --json result gained after a pin was made: compared where a pin holds them, else
+# left out, so that a new key needs no re-pin of every stack while every pinned value stays checked
+ADDED_SINCE_PIN = {"agents": ("continuum_parameters",)}
 
 
 def _strip(obj):
