@@ -9,12 +9,16 @@ from mpi4py import MPI
 from biofilm.files import check_folder, check_target, transaction, write_csv_atomic
 
 from continuum.fem.cohesive import DEFAULT_GRADING, DEFAULT_LEVEL, DEFAULT_SIGMA_MAX, OPENED, delaminate
+from continuum.fem.friction_law import H_MAX, check_friction
 
 
 def configure(parser):
     """Options of ``biofilm delaminate``."""
     parser.add_argument("--M", type=float, required=True,
                         help="modulus number 3 mu r_i / (2 pi Gamma)")
+    parser.add_argument("--H", type=float, default=0.0,
+                        help=f"friction number eta g r_i^2 / (4 Gamma) of eq. (14), in [0, {H_MAX:g}] "
+                             "(default 0: no basal friction)")
     parser.add_argument("--V-max", type=float, default=1e3, help="final volume / r_i^3 (default 1e3)")
     parser.add_argument("--sigma-max", type=float, default=None,
                         help=f"interface strength / mu (default {DEFAULT_SIGMA_MAX:g} sqrt(10/M): "
@@ -44,6 +48,10 @@ def configure(parser):
 
 def run(args):
     """Run :func:`continuum.fem.cohesive.delaminate` from parsed arguments."""
+    try:
+        check_friction(args.H)
+    except ValueError as exc:
+        raise ValueError(f"--{exc}") from None
     for name in ("out", "profile"):
         value = getattr(args, name)
         if value is not None and not value.endswith(".csv"):
@@ -69,7 +77,7 @@ def run(args):
         result = delaminate(args.M, args.V_max, args.sigma_max, args.nu, args.level, args.opened,
                             V_start=args.V_start, per_decade=args.per_decade,
                             pressure=args.pressure, h_min=args.h_min, grading=args.grading,
-                            comm=comm,
+                            comm=comm, H=args.H,
                             progress=progress,
                             problem_out=problems if (args.save_fields or args.profile) else None)
     finally:

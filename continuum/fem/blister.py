@@ -205,6 +205,12 @@ class Blister:
         vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         dolfinx.fem.petsc.set_bc(vec, self.bcs)
 
+    def _assemble_residual(self):
+        """Assemble the residual G and the volume gradient g at the current state; the volume V(u)."""
+        self._assemble_vector(self.G, self._forms["G"])
+        self._assemble_vector(self.g, self._forms["g"])
+        return self.scalar("volume")
+
     def _assemble_tangent(self):
         self.K.zeroEntries()
         dolfinx.fem.petsc.assemble_matrix(self.K, self._forms["K"], bcs=self.bcs)
@@ -259,9 +265,7 @@ class Blister:
         step, step_P = predicted if predicted is not None else (None, 0.0)
         damping = 1.0
         for iteration in range(max_iterations + 1):
-            self._assemble_vector(self.G, self._forms["G"])
-            self._assemble_vector(self.g, self._forms["g"])
-            volume = self.scalar("volume")
+            volume = self._assemble_residual()
             # ln J is undefined for an inverted element; its derivative 1/J is not, so the energy, not
             # the residual, is what detects inversion.
             residual = self.G.norm() + 0.0 * self.scalar("energy")
@@ -273,9 +277,7 @@ class Blister:
                 damping *= 0.5
                 self._update(step, -damping)
                 self.P.value = float(self.P.value) - damping * step_P
-                self._assemble_vector(self.G, self._forms["G"])
-                self._assemble_vector(self.g, self._forms["g"])
-                volume = self.scalar("volume")
+                volume = self._assemble_residual()
                 residual = self.G.norm() + 0.0 * self.scalar("energy")
             self._assemble_tangent()
             self.G.scale(-1.0)

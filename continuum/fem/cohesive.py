@@ -19,6 +19,7 @@ function of the current kappa (``opened``: :func:`continuum.fem.cohesive_law.ope
 import dataclasses
 import math
 import time
+import warnings
 
 import numpy as np
 import ufl
@@ -28,7 +29,10 @@ from mpi4py import MPI
 from biofilm import validate
 from continuum.fem.blister import Blister, cavity_volume
 from continuum.fem.cohesive_law import (OPENED, CubicLaw, cohesive_length, critical_opening,
-                                        fracture_energy, interface_energy_density, opened_indicator)
+                                        energy_fraction, fracture_energy,
+                                        interface_energy_density, opened_indicator)
+from continuum.fem.friction_law import check_friction, friction_potential_coefficient
+from continuum.model.growth import EXPONENT_WINDOW_DECADES
 from meshes.interface import AXIS, DEFECT, INTERFACE, interface_msh
 
 # The law's names used by callers of this module (fracture_energy, OPENED) stay importable here.
@@ -128,8 +132,9 @@ class CohesiveBlister(Blister):
     def __init__(self, M, sigma_max=None, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
                  opened="damage", beta=1.0, toughness=None,
                  R_out_factor=50.0, pressure=None, h_min=None, grading=DEFAULT_GRADING,
-                 factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD):
+                 factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD, H=0.0):
         self.M = validate.positive("M", M)
+        self.H = check_friction(H)
         chosen = default_settings(M, sigma_max=sigma_max, pressure=pressure)
         sigma_max, pressure = chosen["sigma_max"], chosen["pressure"]
         self.law = CubicLaw(fracture_energy(M), validate.positive("sigma_max", sigma_max), beta)
@@ -152,6 +157,16 @@ class CohesiveBlister(Blister):
                          factorization=factorization, comm=comm)
         self._forms["interface"] = dolfinx.fem.form(self._interface_energy)
         self._forms["dissipated"] = dolfinx.fem.form(self._dissipated)
+        self._forms["opened_area"] = dolfinx.fem.form(self._opened_area)
+        if self.H > 0.0:
+            self._forms["area_gradient"] = dolfinx.fem.form(self._area_gradient)
+            self.area_gradient = dolfinx.fem.petsc.create_vector(self._forms["area_gradient"])
+            self._area_solve = self.K.createVecRight()
+        # Friction (eq. (11) per unit of debonded area): the incremental potential of a step from
+        # the reference state (V_n, A_n) is (k/2)(A - A_n)^2, k = Gamma H / (2 pi ln(V / V_n)).
+        self._friction_k = 0.0
+        self._friction_reference = (0.0, self.debonded_area(), 0.0)  # (V_n, A_n, force at n)
+        self.friction_dissipated = 0.0
         self.work = 0.0
         self.energy_released = 0.0  # by snap-throughs: crossed with relax_to or stepped over
         self.jumps = []  # unstable jumps Newton stepped over (_accept_step)
@@ -159,9 +174,13 @@ class CohesiveBlister(Blister):
         self._gap = 0.0
         self._last_VP = (0.0, 0.0, None)  # (V, P, dP/dV) of the last step; the rest state is linear
         self.cycled = []  # Newton solves accepted at cycle_tolerances (newton)
+        # Every Newton solve that failed (each one a cutback, a refinement or a recovery attempt)
+        # and the iterations of all solves, failed ones included: what a path cost.
+        self.newton_failures = 0
+        self.newton_iterations = 0
 
     def newton(self, V_target, etol=1e-7, vtol=1e-10, max_iterations=12, predicted=None):
-        """:meth:`Blister.newton`, with (if :attr:`cycle_tolerances` is set) one retry for a solve that
+        """:meth:`Blister.newton` with the friction of a step to ``V_target`` (H > 0), and (if :attr:`cycle_tolerances` is set) one retry for a solve that
         cycles near convergence.
 
         The cavity volume depends on kappa = max(kappa_hist, lambda) through chi, so its gradient
@@ -172,6 +191,19 @@ class CohesiveBlister(Blister):
         recorded in :attr:`cycled` (V, the iterate's errors). The energy balance, measured from the
         assembled energies, shows what such steps cost (docs/cohesive.md).
         """
+        from biofilm.errors import ConvergenceError
+
+        self._friction_k = self.friction_coefficient(V_target) if self.H > 0.0 else 0.0
+        try:
+            iterations = self._newton_with_retry(V_target, etol, vtol, max_iterations, predicted)
+        except ConvergenceError as exc:
+            self.newton_failures += 1
+            self.newton_iterations += len(exc.history)
+            raise
+        self.newton_iterations += iterations
+        return iterations
+
+    def _newton_with_retry(self, V_target, etol, vtol, max_iterations, predicted):
         from biofilm.errors import ConvergenceError
 
         if self.cycle_tolerances is None:
@@ -220,25 +252,90 @@ class CohesiveBlister(Blister):
         psi, dissipated, kappa = interface_energy_density(u, self.kappa, self.gamma, self.law)
         self._interface_energy = psi * 2 * math.pi * R * ds(INTERFACE)
         self._dissipated = dissipated * 2 * math.pi * R * ds(INTERFACE)
-        chi = opened_indicator(kappa, self.gamma, self.law, self.opened)
+        stored = energy_fraction(u, self.kappa, self.gamma, self.law)
+        chi = opened_indicator(kappa, self.gamma, self.law, self.opened, stored)
         volume = cavity_volume(u, R, ds(DEFECT)) + cavity_volume(u, R, ds(INTERFACE), chi)
+        # The debonded area A = pi r_i^2 + int psi / Gamma 2 pi R dR (continuum.fem.friction_law);
+        # its rate is what basal friction resists.
+        self._opened_area = stored * 2 * math.pi * R * ds(INTERFACE)
         # Pseudo-viscous term for crossing a snap-through (relax_to); zero along a stable path.
         self.viscosity = dolfinx.fem.Constant(self.mesh, 0.0)
         self.w_previous = dolfinx.fem.Function(self.W)
         du = u - ufl.split(self.w_previous)[0]
         damping = 0.5 * self.viscosity * ufl.inner(du, du) * 2 * math.pi * R * ds(INTERFACE)
-        return self._interface_energy + damping, volume
+        if self.H == 0.0:
+            return self._interface_energy + damping, volume
+        # Friction: the gradient of (k/2)(A - A_n)^2 is k (A - A_n) dA/dw, its Hessian
+        # k dA/dw (x) dA/dw + k (A - A_n) d2A/dw2. The factor k (A - A_n) is a constant of the forms
+        # set before every assembly (_assemble_residual); the rank-one part is added to the solves
+        # by Sherman-Morrison (_solve_tangent), as the sparse matrix cannot hold it.
+        self.friction_force = dolfinx.fem.Constant(self.mesh, 0.0)
+        self._area_gradient = ufl.derivative(self._opened_area, self.w, ufl.TestFunction(self.W))
+        return self._interface_energy + damping + self.friction_force * self._opened_area, volume
+
+    # -- friction (Supplementary Notes 2, eqs. (8)-(12)) -----------------------------------------
+    def debonded_area(self):
+        """A = pi r_i^2 + int_interface psi / Gamma 2 pi R dR (continuum.fem.friction_law): the debonded
+        area whose rate friction resists (units r_i^2)."""
+        return math.pi + self.scalar("opened_area")
+
+    def friction_coefficient(self, V_target):
+        """k of the friction potential (k/2)(A - A_n)^2 for a step from the reference volume V_n to
+        ``V_target`` (:func:`friction_potential_coefficient`)."""
+        V_n = self._friction_reference[0]
+        return friction_potential_coefficient(self.H, self.law.Gamma, V_n, V_target)
+
+
+    def _assemble_residual(self):
+        if self._friction_k > 0.0:
+            A_n = self._friction_reference[1]
+            self.friction_force.value = self._friction_k * (self.debonded_area() - A_n)
+            self._assemble_vector(self.area_gradient, self._forms["area_gradient"])
+        return super()._assemble_residual()
+
+    def _solve_tangent(self):
+        reason = super()._solve_tangent()
+        k = self._friction_k
+        if k == 0.0 or reason < 0:
+            return reason
+        # (K + k q q^T)^-1 y = K^-1 y - k (q . K^-1 y) / (1 + k q . K^-1 q) K^-1 q, q = dA/dw: one
+        # more triangular solve instead of a dense row in the matrix.
+        q, c = self.area_gradient, self._area_solve
+        self.ksp.solve(q, c)
+        denominator = 1.0 + k * q.dot(c)
+        for vec in (self.a, self.b):
+            vec.axpy(-k * q.dot(vec) / denominator, c)
+        return self.ksp.getConvergedReason()
 
     def _converged(self):
+        if self.H > 0.0 and float(self.viscosity.value) == 0.0:
+            # The friction dissipated over the step, trapezoid in the force conjugate to A (the
+            # work of the pressure is a quadrature of P dV of the same order).
+            V_n, A_n, force_n = self._friction_reference
+            A = self.debonded_area()
+            force = self._friction_k * (A - A_n)
+            self.friction_dissipated += 0.5 * (force_n + force) * (A - A_n)
+            self._friction_reference = (self.V, None, force)
+        self._converged_history()
+        if self.H > 0.0 and float(self.viscosity.value) == 0.0:
+            # Re-measured after the history update, like the volume (the update opens more of the
+            # base at fixed u).
+            V_n, _, force = self._friction_reference
+            self._friction_reference = (V_n, self.debonded_area(), force)
+
+    def _converged_history(self):
         # Work done on the gel: the pressure times the change of V(u; chi) at the indicator chi
         # that held during the step. Updating the history afterwards may open more of the base,
         # which adds the gap under it to V(u; chi) at fixed u: biofilm filling the new gap, no
         # work on the gel. So the start of the next step is the volume re-measured after the update.
         V0, P0, dP0 = self._last_VP
         P = float(self.P.value)
-        dP = 1.0 / self._tangent[1]  # dP/dV along the path, from the bordered solve (g.b)
+        # dP/dV along the path, from the bordered solve (g.b). With friction the tangent is that of
+        # the step's incremental problem (its friction stiffness k grows as the step shrinks), not of
+        # the path, so the rule falls back to the trapezoid there.
+        dP = 1.0 / self._tangent[1] if self._friction_k == 0.0 else 0.0
         dV = self.V - V0
-        dP0 = dP if dP0 is None else dP0
+        dP0 = dP if dP0 is None or self._friction_k > 0.0 else dP0
         # Hermite (corrected trapezoid) rule, O(dV^5) per step: the trapezoid alone left 1.5e-3 of
         # the work unaccounted at steps of 25 % (M = 10, sigma_max = mu, level 0).
         self.work += 0.5 * (P0 + P) * dV + (dP0 - dP) * dV**2 / 12.0
@@ -251,7 +348,8 @@ class CohesiveBlister(Blister):
 
     def energy_gap(self):
         """W - released - (U_e + interface energy): the work not accounted for (mu r_i^3)."""
-        return self.work - self.energy_released - self.scalar("energy") - self.scalar("interface")
+        return (self.work - self.energy_released - self.friction_dissipated - self.scalar("energy")
+                - self.scalar("interface"))
 
     def _accept_step(self, log_step):
         # The work of a step is a quadrature of P(V) (Hermite, exact to O(dV^5) where P is smooth),
@@ -279,10 +377,12 @@ class CohesiveBlister(Blister):
 
     def snapshot(self):
         return (super().snapshot(), self.kappa.x.array.copy(), self.work, self._last_VP, self._gap,
-                self.energy_released, len(self.jumps), len(self.cycled))
+                self.energy_released, len(self.jumps), len(self.cycled), self._friction_reference,
+                self.friction_dissipated)
 
     def restore(self, snap):
-        base, kappa, self.work, self._last_VP, self._gap, self.energy_released, jumps, cycled = snap
+        (base, kappa, self.work, self._last_VP, self._gap, self.energy_released, jumps, cycled,
+         self._friction_reference, self.friction_dissipated) = snap
         super().restore(base)
         self.kappa.x.array[:] = kappa
         del self.jumps[jumps:]
@@ -431,6 +531,8 @@ class Sample:
     h: float
     newton_iterations: int
     released: float = 0.0
+    #: Energy dissipated by basal friction up to this volume (zero for H = 0).
+    friction: float = 0.0
 
     @property
     def theta_deg(self):
@@ -439,10 +541,11 @@ class Sample:
 
     @property
     def energy_balance_error(self):
-        """|W - released - (U_e + interface energy)| / W: the pressure's work against what the
-        system holds; ``released`` is the energy set free by snap-throughs (zero on stable paths)."""
-        return abs(self.work - self.released - self.U_e - self.interface_energy) / max(
-            abs(self.work), 1e-300)
+        """|W - released - friction - (U_e + interface energy)| / W: the pressure's work against what
+        the system holds and friction dissipated; ``released`` is the energy set free by
+        snap-throughs (zero on stable paths)."""
+        return abs(self.work - self.released - self.friction - self.U_e
+                   - self.interface_energy) / max(abs(self.work), 1e-300)
 
     def as_dict(self):
         out = dataclasses.asdict(self)
@@ -509,7 +612,7 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
         sample = Sample(V=float(V), r_b=r_b, process_zone=zone, p=state.p, U_e=U_e,
                         interface_energy=interface, dissipated=dissipated, work=problem.work,
                         h=state.h, newton_iterations=state.newton_iterations,
-                        released=problem.energy_released)
+                        released=problem.energy_released, friction=problem.friction_dissipated)
         samples.append(sample)
         if progress is not None:
             progress(sample)
@@ -620,6 +723,48 @@ class Delamination:
     snaps: list = dataclasses.field(default_factory=list)
     #: Newton solves accepted at CohesiveBlister.cycle_tolerances.
     cycled: list = dataclasses.field(default_factory=list)
+    #: Friction number H = eta g r_i^2 / (4 Gamma) of eq. (14).
+    H: float = 0.0
+    #: Failed Newton solves (cutbacks, refinements, recovery attempts) and all Newton iterations.
+    newton_failures: int = 0
+    newton_iterations: int = 0
+
+    def slope(self, decades=EXPONENT_WINDOW_DECADES):
+        """Secant slope d ln r_b / d ln V over the last ``decades`` decades (the whole path if shorter),
+        the local exponent of continuum.model.growth.Trajectory.slope."""
+        V = np.array([s.V for s in self.samples])
+        r = np.array([s.r_b for s in self.samples])
+        lV = np.log(V)
+        lo = max(lV[-1] - decades * math.log(10.0), lV[0])
+        if lV[-1] == lo:
+            return 0.0
+        return float((math.log(r[-1]) - np.interp(lo, lV, np.log(r))) / (lV[-1] - lo))
+
+    def regime(self):
+        """(regime, friction fraction) at the last sample by the rule of continuum.model.regimes:
+        classify(M, F(V / r_b^3), r_b) with F from the shipped f table."""
+        from continuum.model.energy_function import load_default
+        from continuum.model.regimes import classify, friction_fraction
+
+        last = self.samples[-1]
+        r_b = 1.0 if not _delaminated(last) else last.r_b  # the pinned branch is r = 1 exactly
+        ef = load_default()
+        x = last.V / r_b**3
+        with warnings.catch_warnings():
+            # A tall bulb beyond the table's x: F from its asymptote, as the growth model does.
+            warnings.simplefilter("ignore")
+            F = float(ef.F(x))
+        return str(classify(self.M, F, r_b)), float(friction_fraction(self.M, F, r_b))
+
+    def model_radius(self, volumes):
+        """r_b of eq. (14) at the same H and M on the shipped f table (H = 0: the quasi-static root
+        of eq. (15)), at ``volumes``."""
+        from continuum.model.growth import integrate, quasi_static_radius
+
+        if self.H == 0.0:
+            return np.array([quasi_static_radius(V, self.M) for V in volumes])
+        ode = integrate(self.H, self.M, max(volumes))
+        return np.exp(np.interp(np.log(volumes), np.log(ode.V), np.log(ode.r_b)))
 
     @property
     def onset_bracket(self):
@@ -649,12 +794,13 @@ class Delamination:
 
     def summary(self):
         """The JSON summary of ``biofilm delaminate``."""
-        from continuum.model.growth import onset_volume, quasi_static_radius
+        from continuum.model.growth import onset_volume
 
         last = self.samples[-1]
         errors = [s.energy_balance_error for s in self.samples if s.work > 0]
+        regime, phi = self.regime()
         return {
-            "M": self.M, "sigma_max": self.sigma_max, "nu": self.nu, "level": self.level,
+            "H": self.H, "M": self.M, "sigma_max": self.sigma_max, "nu": self.nu, "level": self.level,
             "opened": self.opened, "pressure": self.pressure, "defaults": dict(self.defaults),
             "V": last.V, "r_b": last.r_b, "process_zone": last.process_zone,
             "p": last.p, "U_e": last.U_e, "dissipated": last.dissipated, "h": last.h,
@@ -664,8 +810,11 @@ class Delamination:
             "max_energy_balance_error": max(errors) if errors else 0.0,
             "jumps_stepped_over": self.jumps, "snaps_crossed": self.snaps,
             "newton_cycles_accepted": len(self.cycled),
-            "energy_released": last.released,
-            "r_b_energy_model": quasi_static_radius(last.V, self.M),
+            "newton_failures": self.newton_failures, "newton_iterations": self.newton_iterations,
+            "energy_released": last.released, "friction_dissipated": last.friction,
+            "regime": regime, "friction_fraction": phi,
+            "exponent": self.slope(), "exponent_window_decades": EXPONENT_WINDOW_DECADES,
+            "r_b_energy_model": float(self.model_radius([last.V])[-1]),
             "V_star_energy_model": onset_volume(self.M),
             "cohesive_length": self.cohesive_length, "h_min": self.h_min, "grading": self.grading,
             "r_fine": self.r_fine,
@@ -677,14 +826,15 @@ class Delamination:
     def write_csv(self, path):
         """The trajectory as CSV (atomic), one row per output volume."""
         from biofilm.files import write_csv_atomic
-        from continuum.model.growth import quasi_static_radius
 
         names = ["V", "r_b", "process_zone", "p", "U_e", "interface_energy", "dissipated", "work",
-                 "h", "theta_deg", "energy_balance_error", "r_b_energy_model", "newton_iterations"]
+                 "h", "theta_deg", "energy_balance_error", "r_b_energy_model", "newton_iterations",
+                 "friction_dissipated"]
+        model = self.model_radius([s.V for s in self.samples])
         rows = [[s.V, s.r_b, s.process_zone, s.p, s.U_e, s.interface_energy, s.dissipated, s.work,
-                 s.h, s.theta_deg, s.energy_balance_error, quasi_static_radius(s.V, self.M),
-                 s.newton_iterations] for s in self.samples]
-        header = [f"# biofilm delaminate: M={self.M!r} sigma_max={self.sigma_max!r} nu={self.nu!r} "
+                 s.h, s.theta_deg, s.energy_balance_error, r_model, s.newton_iterations, s.friction]
+                for s, r_model in zip(self.samples, model)]
+        header = [f"# biofilm delaminate: H={self.H!r} M={self.M!r} sigma_max={self.sigma_max!r} nu={self.nu!r} "
                   f"level={self.level} opened={self.opened} cohesive law: cubic, mixed mode",
                   "# units: lengths r_i, volumes r_i^3, stresses mu, energies mu r_i^3"]
         write_csv_atomic(path, header, names, rows)
@@ -694,7 +844,7 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="da
                V_start=1e-2, per_decade=8, r_fine=None, toughness=None, max_step_ratio=1.25,
                pressure=None, h_min=None, grading=DEFAULT_GRADING,
                factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD,
-               progress=None, problem_out=None, cross_snaps=True):
+               progress=None, problem_out=None, cross_snaps=True, H=0.0):
     """Grow the biofilm from V_start to V_max on the cohesive interface; a :class:`Delamination`.
 
     Parameters
@@ -703,6 +853,9 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="da
         Modulus number 3 mu r_i / (2 pi Gamma) (> 0).
     V_max : float
         Final volume in units of r_i^3.
+    H : float
+        Friction number eta g r_i^2 / (4 Gamma) of eq. (14), in [0, H_MAX]
+        (:mod:`continuum.fem.friction_law`); 0: no basal friction.
     sigma_max, pressure, h_min : optional
         Interface strength (units of mu), pressure space, base cell size; each one left None is
         chosen from M by :func:`default_settings` (recorded in :attr:`Delamination.defaults`).
@@ -727,6 +880,7 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="da
         ConvergenceError. Paths on which no step fails are the same either way.
     """
     M = validate.positive("M", M)
+    H = check_friction(H)
     chosen = default_settings(M, sigma_max, pressure, h_min, level, nu)
     sigma_max, pressure = chosen["sigma_max"], chosen["pressure"]
     defaults = {name: chosen[name] for name in chosen["defaulted"]}
@@ -739,7 +893,7 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="da
         r_fine = default_fine_radius(M, V_max, sigma_max, 0.5 if nu == 0.5 else nu)
     problem = CohesiveBlister(M, sigma_max, r_fine=r_fine, level=level, nu=nu, opened=opened,
                               toughness=toughness, pressure=pressure, h_min=h_min,
-                              grading=grading, factorization=factorization, comm=comm)
+                              grading=grading, factorization=factorization, comm=comm, H=H)
     snaps = [] if cross_snaps else None
     samples = trajectory(problem, volume_path(V_max, V_start, per_decade), max_step_ratio, progress,
                          snaps=snaps, snap_cutbacks=10)
@@ -750,7 +904,9 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="da
                           samples=samples, seconds=time.perf_counter() - t0, mpi_ranks=comm.size,
                           cpu_seconds=time.process_time() - cpu0, jumps=list(problem.jumps),
                           pressure=problem.pressure_space, defaults=defaults,
-                          snaps=list(snaps or []), cycled=list(problem.cycled))
+                          snaps=list(snaps or []), cycled=list(problem.cycled), H=H,
+                          newton_failures=problem.newton_failures,
+                          newton_iterations=problem.newton_iterations)
     if problem_out is not None:
         problem_out.append(problem)
     return result

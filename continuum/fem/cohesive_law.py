@@ -76,11 +76,11 @@ from biofilm import validate
 
 __all__ = ["OPENED", "OPENED_RAMP_START", "CONTACT_STIFFNESS", "fracture_energy", "cohesive_length",
            "critical_opening", "CubicLaw", "effective_opening_squared", "envelope",
-           "interface_energy_density", "opened_indicator"]
+           "interface_energy_density", "energy_fraction", "opened_indicator"]
 
 # Where the biofilm pressure acts on the interface, as chi(s), s = kappa / delta_c: the start of the
 # ramp of chi (None: the secant damage 1 - S / K0). See opened_indicator.
-OPENED_RAMP_START = {"damage": None, "opening": 0.0, "softening": 1.0 / 3.0}
+OPENED_RAMP_START = {"damage": None, "opening": 0.0, "softening": 1.0 / 3.0, "energy": None}
 OPENED = tuple(OPENED_RAMP_START)
 CONTACT_STIFFNESS = 100.0  # floor of the compression penalty, mu / r_i
 
@@ -179,12 +179,30 @@ def interface_energy_density(u, kappa_hist, gamma, law):
     return dissipated + 0.5 * S * lam2 + contact, dissipated, kappa
 
 
-def opened_indicator(kappa, gamma, law, opened):
+def energy_fraction(u, kappa_hist, gamma, law):
+    """psi / Gamma without the contact penalty: the share of the fracture energy the interface holds
+    or has spent, D(kappa) / Gamma + S(kappa) lambda^2 / (2 Gamma), in [0, 1].
+
+    0 on the undeformed interface, 1 where it has broken (D(delta_c) = Gamma, S = 0), 6 s^2 to leading
+    order while it is elastic (s = lambda / delta_c). Unlike any function of kappa alone it is C1 in
+    u across loading/unloading, because psi is (module docstring: d psi / d kappa = 0 at
+    lambda = kappa), so a term of the energy that depends on it keeps Newton's tangent continuous.
+    """
+    lam2 = effective_opening_squared(u, law.beta)
+    delta_c = critical_opening(gamma, law.sigma_max)
+    lam = ufl.sqrt(lam2 + (1e-12 * delta_c) ** 2)
+    kappa = ufl.max_value(kappa_hist, lam)
+    phi, S = envelope(kappa, gamma, law)
+    return (phi - 0.5 * S * kappa**2 + 0.5 * S * lam2) / gamma
+
+
+def opened_indicator(kappa, gamma, law, opened, stored_fraction=None):
     """chi in [0, 1]: the part of the interface the biofilm fills, as a function of s = kappa / delta_c.
 
-    ``opened`` is ``"damage"`` (chi = 1 - S / K0 = s (2 - s), the secant damage; the smoothest for
-    Newton), ``"opening"`` (chi = s) or ``"softening"`` (a smoothstep from 0 at the peak traction,
-    s = 1/3, to 1 where the traction is gone, s = 1).
+    ``opened`` is ``"damage"`` (chi = 1 - S / K0 = s (2 - s), the secant damage), ``"opening"``
+    (chi = s), ``"softening"`` (a smoothstep from 0 at the peak traction, s = 1/3, to 1 where the
+    traction is gone, s = 1) or ``"energy"`` (chi = :func:`energy_fraction`, passed as
+    ``stored_fraction``; C1 in u, where the others are only C0 across loading/unloading).
 
     chi is a continuous function of the current kappa = max(kappa_hist, lambda(u)), so the cavity
     volume V(u) is differentiated with everything else and the tangent stays the exact Hessian of the
@@ -197,6 +215,10 @@ def opened_indicator(kappa, gamma, law, opened):
     order in the step (work - stored energy 1.2 %, 6 %, 8 % of the work for steps of 2 %, 10 %, 30 %
     in V).
     """
+    if opened == "energy":
+        if stored_fraction is None:
+            raise ValueError('opened="energy" needs the stored_fraction of energy_fraction')
+        return stored_fraction
     s = ufl.min_value(kappa / critical_opening(gamma, law.sigma_max), 1.0)
     start = OPENED_RAMP_START[opened]
     if start is None:

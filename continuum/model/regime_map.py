@@ -161,7 +161,7 @@ class RegimeMap:
                 "units of r_i; V_star = nan when onset lies beyond V_f"] + list(comments)
         write_csv_atomic(path, head, names, rows)
 
-    def plot(self, path, *, points=None, annotations=None, title=None):
+    def plot(self, path, *, points=None, annotations=None, title=None, markers=None):
         """Regime colours, theta contours, the H = M diagonal; log axes (atomic write).
 
         Parameters
@@ -172,6 +172,9 @@ class RegimeMap:
             Curves or points to overlay (e.g. the seed's parameter ranges).
         annotations : list of (text, M, H), optional
             Small labels next to points (e.g. agarose concentrations).
+        markers : list of (label, M array, H array, regime labels), optional
+            Points of another model drawn as squares in the colour of their own regime, so a square
+            that stands out from the map beneath it is a disagreement.
         """
         import matplotlib
 
@@ -205,6 +208,10 @@ class RegimeMap:
         for label, Mp, Hp in points or ():
             (line,) = ax.plot(Mp, Hp, "o-", ms=3, lw=1.2, label=label)
             handles.append(line)
+        for label, Mm, Hm, labels in markers or ():
+            ax.scatter(Mm, Hm, c=regime_code(np.asarray(labels)), cmap=cmap, norm=norm, marker="s",
+                       s=90, edgecolors="k", linewidths=1.2, zorder=4, clip_on=False)
+            handles.append(Line2D([], [], marker="s", ls="", mfc="w", mec="k", label=label))
         for text, Ma, Ha in annotations or ():
             ax.annotate(text, (Ma, Ha), xytext=(0, 6), textcoords="offset points", fontsize=7,
                         ha="center")

@@ -1,0 +1,77 @@
+r"""Basal friction of the growing biofilm as an incremental potential on the debonded area.
+
+Units: lengths r_i, stresses mu, energies mu r_i^3, volumes r_i^3; time in units of 1 / g.
+
+Rayleigh dissipation (Nijjer et al., Nat. Phys. 19, 1936 (2023), Supplementary Note 2)
+    The basal layer slides outwards with v_r = (dr_b/dt) r / r_b (eq. (10)), so the Rayleigh function
+    D = pi int_0^{r_b} eta v_r^2 r dr (eq. (8)) is D = pi eta r_b^2 (dr_b/dt)^2 / 4 (eq. (11)). With
+    the debonded area A = pi r_b^2, dA/dt = 2 pi r_b dr_b/dt and
+
+        D = eta (dA/dt)^2 / (16 pi),
+
+    a function of the rate of the debonded area alone. The force it puts on A is
+    dD/d(dA/dt) = eta (dA/dt) / (8 pi); times dA/dr_b = 2 pi r_b it is eta pi r_b^2 (dr_b/dt) / 2, the
+    left-hand side of eq. (12).
+
+Clock
+    The biofilm grows as dV/dt = g V, so a volume step from V_n to V takes dt = ln(V / V_n) / g
+    (|ln| when the volume falls: time still runs forward).
+
+Incremental potential (backward Euler in A)
+    The step minimises the stored energies plus dt D((A - A_n) / dt) = (k / 2) (A - A_n)^2 with
+
+        k = eta / (8 pi dt) = Gamma H / (2 pi r_i^2 ln(V / V_n)),
+
+    using H = eta g r_i^2 / (4 Gamma) (the definition in eq. (14)). Its gradient k (A - A_n) dA/dw is
+    the friction force above at the rate (A - A_n) / dt, so the stationarity condition of the step in
+    the limit of a sharp front (A = pi r_b^2, small process zone) is eq. (12) discretised in time, and
+    H enters exactly as in eq. (14). The friction dissipated over the step is the force times the
+    change of A, integrated by the trapezoid rule between the forces at the two ends of the step (its
+    exact value is int eta (dA/dt)^2 / (8 pi) dt).
+
+Where A is measured
+    A = pi r_i^2 + int_interface (psi / Gamma) 2 pi R dR, psi the cohesive energy per area the
+    interface holds or has dissipated (:func:`continuum.fem.cohesive_law.energy_fraction`): 1 where
+    it has broken, so A = pi r_b^2 for a sharp crack, and in between the share of the fracture energy
+    taken up. Its rate is what the sliding basal layer follows. psi is C1 in the displacement across
+    loading/unloading, so the friction term keeps Newton's tangent continuous. Measured (H = 1,
+    M = 10, sigma_max = mu, level 0, V = 1e-2 ... 10): with the secant damage s (2 - s) as weight
+    (linear in s, so the elastic opening of the intact base counts as debonding, and C0 in u) Newton
+    cycled at the second step (energy error stuck at 1e-3); with the dissipated fraction
+    D / Gamma = 4 s^3 - 3 s^4 (still C0) the path took 117 solves of which 38 failed, 1353 Newton
+    iterations and two snap-through crossings; with psi / Gamma 86 solves, 1 failed, 423 iterations,
+    none crossed, and r_b(10) within 0.8 % of eq. (14).
+"""
+
+import math
+
+from biofilm import validate
+
+__all__ = ["H_MAX", "check_friction", "friction_potential_coefficient"]
+
+#: Largest friction number accepted. Paths are measured up to H = 1e3 (docs/cohesive.md); at 1e4 the
+#: friction term of eq. (14) exceeds the adhesion term by 1e4 already at r_b = 1, i.e. the front is
+#: held at the defect edge over the whole range of volumes the package tabulates.
+H_MAX = 1e4
+
+
+def check_friction(H):
+    """H as a float in [0, H_MAX]; ValueError naming it otherwise."""
+    value = validate.finite("H", H)
+    if not 0.0 <= value <= H_MAX:
+        raise ValueError(f"H must lie in [0, {H_MAX:g}], got {H!r}")
+    return value
+
+
+def friction_potential_coefficient(H, Gamma, V_n, V):
+    """k = Gamma H / (2 pi ln(V / V_n)) of the step potential (k/2)(A - A_n)^2 (module docstring).
+
+    Zero for H = 0 and for the first step from the undeformed state (V_n = 0: nothing has debonded
+    yet, so there is no reference rate); ValueError for a step of zero length.
+    """
+    if H == 0.0 or V_n <= 0.0:
+        return 0.0
+    log_step = abs(math.log(V / V_n))
+    if log_step == 0.0:
+        raise ValueError(f"a volume step of zero length (V = V_n = {V_n!r}) has no friction rate")
+    return Gamma * H / (2.0 * math.pi * log_step)

@@ -1,0 +1,110 @@
+"""Basal friction in the cohesive finite-element model (continuum.fem.friction_law, H of delaminate)."""
+
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+from continuum.fem.cohesive import delaminate, fracture_energy
+from continuum.fem.friction_law import H_MAX, check_friction, friction_potential_coefficient
+from continuum.model import growth
+
+
+def test_friction_potential_coefficient_is_eta_over_8_pi_dt():
+    # eta = 4 Gamma H / (g r_i^2) and dt = ln(V / V_n) / g: k = eta / (8 pi dt), by hand.
+    Gamma, H, V_n, V = 0.3, 2.5, 1.0, 1.2
+    eta, dt = 4.0 * Gamma * H, math.log(V / V_n)
+    assert friction_potential_coefficient(H, Gamma, V_n, V) == pytest.approx(
+        eta / (8.0 * math.pi * dt), rel=1e-14)
+    # time runs forward when the volume falls; no friction for H = 0 or from the undeformed state
+    assert friction_potential_coefficient(H, Gamma, V, V_n) == pytest.approx(
+        friction_potential_coefficient(H, Gamma, V_n, V), rel=1e-14)
+    assert friction_potential_coefficient(0.0, Gamma, V_n, V) == 0.0
+    assert friction_potential_coefficient(H, Gamma, 0.0, V) == 0.0
+    with pytest.raises(ValueError, match="zero length"):
+        friction_potential_coefficient(H, Gamma, 1.0, 1.0)
+
+
+@pytest.mark.parametrize("bad", [-1.0, H_MAX * 2, math.inf, math.nan])
+def test_check_friction_refuses(bad):
+    with pytest.raises(ValueError, match="H must"):
+        check_friction(bad)
+
+
+@pytest.fixture(scope="module")
+def friction_path():
+    """M = 10, H = 1 (friction takes about 3/4 of the drive by V = 10), defaults, to V = 10."""
+    return delaminate(10.0, 10.0, H=1.0, per_decade=4)
+
+
+def test_friction_path_follows_eq_14(friction_path):
+    # The cohesive model with friction against eq. (14) at the same H and M on the shipped table.
+    # Measured (level 0, sigma_max = mu): -4.7 % at V = 1 (the process zone delays the onset, as at
+    # H = 0), -1.6 % at 4.2, -0.8 % at V = 10; the gap closes as r_b grows against l_c.
+    samples = friction_path.samples
+    V = np.array([s.V for s in samples])
+    r_b = np.array([s.r_b for s in samples])
+    ode = friction_path.model_radius(V)
+    late = V >= 5.0
+    assert np.all(np.abs(r_b[late] / ode[late] - 1.0) < 0.02), (r_b[late], ode[late])
+    assert abs(r_b[-1] / ode[-1] - 1.0) < 0.012
+
+
+def test_friction_path_energy_balance_includes_the_friction_dissipation(friction_path):
+    samples = friction_path.samples
+    friction = np.array([s.friction for s in samples])
+    assert np.all(np.diff(friction) >= 0.0)  # k (dA)^2 >= 0: friction only dissipates
+    # it is a large share of the work, so the balance below could not hold without it
+    assert friction[-1] > 0.2 * samples[-1].work
+    for s in samples:
+        assert s.energy_balance_error < 0.01, s
+    without = abs(samples[-1].work - samples[-1].U_e - samples[-1].interface_energy) / samples[-1].work
+    assert without > 0.2
+
+
+def test_friction_path_is_classified_friction_limited(friction_path):
+    summary = friction_path.summary()
+    ode = growth.integrate(1.0, 10.0, 10.0)
+    assert summary["regime"] == str(ode.regime[-1]) == "friction-limited"
+    assert summary["H"] == 1.0 and summary["friction_dissipated"] > 0.0
+    # local exponent over the last half-decade: between 1/5 and 2/5, as the ODE's (0.35 here)
+    assert summary["exponent"] == pytest.approx(ode.slope(), abs=0.03)
+
+
+def test_vanishing_friction_recovers_the_frictionless_path():
+    # H -> 0 must approach H = 0 continuously: the friction force k (A - A_n) and its rank-one
+    # tangent vanish with H. A wrong sign or a force without the 1/ln(V/V_n) would not.
+    plain = delaminate(10.0, 1.0, per_decade=4)
+    tiny = delaminate(10.0, 1.0, H=1e-6, per_decade=4)
+    for a, b in zip(plain.samples, tiny.samples):
+        assert b.r_b == pytest.approx(a.r_b, rel=1e-5)
+        assert b.p == pytest.approx(a.p, rel=1e-5)
+    assert plain.samples[-1].r_b > 1.1
+    assert tiny.samples[-1].friction < 1e-5 * tiny.samples[-1].work
+
+
+def test_fracture_energy_units_of_friction_law():
+    # Gamma / (mu r_i) = 3 / (2 pi M), the same Gamma the potential's k is built on
+    assert fracture_energy(10.0) * 2 * math.pi * 10.0 / 3.0 == pytest.approx(1.0, rel=1e-15)
+
+
+def test_cli_friction_json(run_cli, tmp_path):
+    code, out, err = run_cli("delaminate", "--M", "10", "--H", "1", "--V-max", "2", "--per-decade", "4",
+                             "--json", cwd=tmp_path)
+    assert code == 0, err
+    summary = json.loads(out)
+    assert summary["H"] == 1.0 and summary["friction_dissipated"] > 0.0
+    assert summary["regime"] in ("delamination", "friction-limited")
+    assert 0.0 < summary["exponent"] < 1.0
+    assert summary["newton_failures"] >= 0 and summary["newton_iterations"] > 0
+
+
+@pytest.mark.parametrize("value", ["-1", "1e5", "nan"])
+def test_cli_bad_friction_exit_2(run_cli, tmp_path, value):
+    code, out, err = run_cli("delaminate", "--M", "10", "--H", value, "--V-max", "1", "--json",
+                             cwd=tmp_path)
+    assert code == 2 and out == ""
+    assert err.startswith("error: --H must") and err.count("\n") == 1
+    assert os.listdir(tmp_path) == []
