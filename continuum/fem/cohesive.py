@@ -19,7 +19,6 @@ function of the current kappa (``opened``: :func:`continuum.fem.cohesive_law.ope
 import dataclasses
 import math
 import time
-import warnings
 
 import numpy as np
 import ufl
@@ -37,7 +36,7 @@ from meshes.interface import AXIS, DEFECT, INTERFACE, interface_msh
 
 # The law's names used by callers of this module (fracture_energy, OPENED) stay importable here.
 __all__ = ["OPENED", "fracture_energy", "cohesive_length", "critical_opening", "CubicLaw",
-           "CohesiveBlister", "Sample", "volume_path", "trajectory", "default_fine_radius",
+           "CohesiveBlister", "Sample", "volume_path", "crossing_volume", "trajectory", "default_fine_radius",
            "default_settings", "Delamination", "delaminate"]
 
 DEFAULT_SIGMA_MAX = 1.0  # units of mu; the default strength at M = SIGMA_REFERENCE_M (default_settings)
@@ -499,6 +498,19 @@ class CohesiveBlister(Blister):
         return self.scalar("energy"), self.scalar("interface"), self.scalar("dissipated")
 
 
+def crossing_volume(V, values, level):
+    """The first V at which ``values`` reach ``level`` (linear in ln V between samples), or None."""
+    values = np.asarray(values, dtype=float)
+    above = np.nonzero(values >= level)[0]
+    if above.size == 0:
+        return None
+    j = int(above[0])
+    if j == 0:
+        return float(V[0])
+    t = (level - values[j - 1]) / (values[j] - values[j - 1])
+    return float(math.exp(math.log(V[j - 1]) + t * (math.log(V[j]) - math.log(V[j - 1]))))
+
+
 def _crossing(r, k, level, default):
     """The outermost r where k reaches ``level``, interpolated linearly to the next node; ``default``
     if no node does.
@@ -533,6 +545,9 @@ class Sample:
     released: float = 0.0
     #: Energy dissipated by basal friction up to this volume (zero for H = 0).
     friction: float = 0.0
+    #: The friction force on the debonded area at this volume, k (A - A_n) = eta (dA/dt) / (8 pi):
+    #: the resistance per unit area that friction adds to the toughness (units mu r_i).
+    friction_force: float = 0.0
 
     @property
     def theta_deg(self):
@@ -612,7 +627,8 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
         sample = Sample(V=float(V), r_b=r_b, process_zone=zone, p=state.p, U_e=U_e,
                         interface_energy=interface, dissipated=dissipated, work=problem.work,
                         h=state.h, newton_iterations=state.newton_iterations,
-                        released=problem.energy_released, friction=problem.friction_dissipated)
+                        released=problem.energy_released, friction=problem.friction_dissipated,
+                        friction_force=problem._friction_reference[2])
         samples.append(sample)
         if progress is not None:
             progress(sample)
@@ -682,12 +698,17 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
     return {"sigma_max": sigma_max, "pressure": pressure, "h_min": h_min, "defaulted": defaulted}
 
 
-def default_fine_radius(M, V_max, sigma_max, nu=0.5):
+def default_fine_radius(M, V_max, sigma_max, nu=0.5, H=0.0):
     """A bound on the front's reach: 1.25 r_b of the energy model at V_max plus room for the process
-    zone (2 l_c, at most r_b) and 0.5 r_i."""
-    from continuum.model.growth import quasi_static_radius
+    zone (2 l_c, at most r_b) and 0.5 r_i. With friction (H > 0) r_b is eq. (14)'s at the same H,
+    which friction keeps below the quasi-static one (at M = 100, H = 1e3, V = 1e3: 3.8 against 37.6,
+    a base 8 times shorter)."""
+    from continuum.model.growth import DEFAULT_V0, integrate, quasi_static_radius
 
-    r_model = quasi_static_radius(float(V_max), float(M))
+    if H > 0.0 and V_max > DEFAULT_V0:
+        r_model = float(integrate(float(H), float(M), float(V_max)).r_b[-1])
+    else:
+        r_model = quasi_static_radius(float(V_max), float(M))
     l_c = cohesive_length(fracture_energy(M), sigma_max, nu)
     return 1.25 * r_model + min(2.0 * l_c, r_model) + 0.5
 
@@ -740,28 +761,40 @@ class Delamination:
             return 0.0
         return float((math.log(r[-1]) - np.interp(lo, lV, np.log(r))) / (lV[-1] - lo))
 
+    def friction_fractions(self):
+        """The friction fraction phi of continuum.model.regimes at every sample, measured in this
+        model: the share of the resistance to the front taken by friction, f / (f + Gamma) with f the
+        friction force per unit debonded area (Sample.friction_force) and Gamma the adhesion's
+        (eq. (12) per unit area: eta pi r_b^2 (dr_b/dt) / 2 and 2 pi Gamma r_b over 2 pi r_b). Zero
+        while the front is pinned."""
+        Gamma = fracture_energy(self.M)
+        return np.array([s.friction_force / (s.friction_force + Gamma) if _delaminated(s) else 0.0
+                         for s in self.samples])
+
     def regime(self):
         """(regime, friction fraction) at the last sample by the rule of continuum.model.regimes:
-        classify(M, F(V / r_b^3), r_b) with F from the shipped f table."""
-        from continuum.model.energy_function import load_default
-        from continuum.model.regimes import classify, friction_fraction
+        cavitation while the front has not left the defect edge, else friction-limited when the
+        friction fraction (:meth:`friction_fractions`) is at least PHI_FRICTION, delamination below."""
+        from continuum.model.regimes import CAVITATION, DELAMINATION, FRICTION_LIMITED, PHI_FRICTION
 
-        last = self.samples[-1]
-        r_b = 1.0 if not _delaminated(last) else last.r_b  # the pinned branch is r = 1 exactly
-        ef = load_default()
-        x = last.V / r_b**3
-        with warnings.catch_warnings():
-            # A tall bulb beyond the table's x: F from its asymptote, as the growth model does.
-            warnings.simplefilter("ignore")
-            F = float(ef.F(x))
-        return str(classify(self.M, F, r_b)), float(friction_fraction(self.M, F, r_b))
+        phi = float(self.friction_fractions()[-1])
+        if not _delaminated(self.samples[-1]):
+            return CAVITATION, phi
+        return (FRICTION_LIMITED if phi >= PHI_FRICTION else DELAMINATION), phi
+
+    def friction_onset(self):
+        """The volume at which friction takes over (the friction fraction first reaches
+        PHI_FRICTION, interpolated in ln V), or None."""
+        from continuum.model.regimes import PHI_FRICTION
+
+        return crossing_volume([s.V for s in self.samples], self.friction_fractions(), PHI_FRICTION)
 
     def model_radius(self, volumes):
         """r_b of eq. (14) at the same H and M on the shipped f table (H = 0: the quasi-static root
         of eq. (15)), at ``volumes``."""
-        from continuum.model.growth import integrate, quasi_static_radius
+        from continuum.model.growth import DEFAULT_V0, integrate, quasi_static_radius
 
-        if self.H == 0.0:
+        if self.H == 0.0 or max(volumes) <= DEFAULT_V0:
             return np.array([quasi_static_radius(V, self.M) for V in volumes])
         ode = integrate(self.H, self.M, max(volumes))
         return np.exp(np.interp(np.log(volumes), np.log(ode.V), np.log(ode.r_b)))
@@ -812,7 +845,7 @@ class Delamination:
             "newton_cycles_accepted": len(self.cycled),
             "newton_failures": self.newton_failures, "newton_iterations": self.newton_iterations,
             "energy_released": last.released, "friction_dissipated": last.friction,
-            "regime": regime, "friction_fraction": phi,
+            "regime": regime, "friction_fraction": phi, "V_friction": self.friction_onset(),
             "exponent": self.slope(), "exponent_window_decades": EXPONENT_WINDOW_DECADES,
             "r_b_energy_model": float(self.model_radius([last.V])[-1]),
             "V_star_energy_model": onset_volume(self.M),
@@ -890,7 +923,7 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="da
     per_decade = validate.integer("per_decade", per_decade, minimum=1)
     t0, cpu0 = time.perf_counter(), time.process_time()
     if r_fine is None:
-        r_fine = default_fine_radius(M, V_max, sigma_max, 0.5 if nu == 0.5 else nu)
+        r_fine = default_fine_radius(M, V_max, sigma_max, 0.5 if nu == 0.5 else nu, H)
     problem = CohesiveBlister(M, sigma_max, r_fine=r_fine, level=level, nu=nu, opened=opened,
                               toughness=toughness, pressure=pressure, h_min=h_min,
                               grading=grading, factorization=factorization, comm=comm, H=H)

@@ -41,15 +41,16 @@ def friction_path():
 
 def test_friction_path_follows_eq_14(friction_path):
     # The cohesive model with friction against eq. (14) at the same H and M on the shipped table.
-    # Measured (level 0, sigma_max = mu): -4.7 % at V = 1 (the process zone delays the onset, as at
-    # H = 0), -1.6 % at 4.2, -0.8 % at V = 10; the gap closes as r_b grows against l_c.
+    # Measured (level 0, sigma_max = mu, the fine base to 1.25 r_b of eq. (14) at V = 10): -4.7 % at
+    # V = 1 (the process zone delays the onset, as at H = 0), -1.3 % at V = 10; the gap closes as r_b
+    # grows against l_c (a fine base to r = 30: -0.8 %, the level-0 mesh's 5e-3).
     samples = friction_path.samples
     V = np.array([s.V for s in samples])
     r_b = np.array([s.r_b for s in samples])
     ode = friction_path.model_radius(V)
     late = V >= 5.0
     assert np.all(np.abs(r_b[late] / ode[late] - 1.0) < 0.02), (r_b[late], ode[late])
-    assert abs(r_b[-1] / ode[-1] - 1.0) < 0.012
+    assert abs(r_b[-1] / ode[-1] - 1.0) < 0.015
 
 
 def test_friction_path_energy_balance_includes_the_friction_dissipation(friction_path):
