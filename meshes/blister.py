@@ -110,6 +110,14 @@ def check_size(level, R_out, cells_per_quarter, xi_cells=None, max_cells=MAX_CEL
                 or (not isinstance(value, numbers.Integral) and not math.isfinite(value)) \
                 or int(value) != value or int(value) < low:
             raise ValueError(f"{key} must be an integer >= {low}, got {value!r}")
+    if cell_count(0, R_out, cells_per_quarter, xi_cells) > max_cells:
+        # too many already at level 0: the cells a quarter are the option to change, not the level
+        shown = str(cells_per_quarter)
+        shown = shown if len(shown) <= 20 else f"{float(int(cells_per_quarter)):.3g}" \
+            if int(cells_per_quarter) < 10**300 else f"a {len(shown)}-digit number"
+        raise ValueError(f"{n['cells_per_quarter']} must be at most {largest_cells_per_quarter(R_out, xi_cells, max_cells)} "
+                         f"(R_out = {R_out:g}: more cells than the {max_cells} allowed even at level 0), "
+                         f"got {shown}")
     cells = cell_count(level, R_out, cells_per_quarter, xi_cells)
     if cells > max_cells:
         largest = max((lv for lv in range(min(int(level), 64)) if
@@ -120,6 +128,18 @@ def check_size(level, R_out, cells_per_quarter, xi_cells=None, max_cells=MAX_CEL
                          f"(R_out = {R_out:g}) gives {many} cells, more than the {max_cells} "
                          f"allowed{hint}")
     return cells
+
+
+def largest_cells_per_quarter(R_out, xi_cells=None, max_cells=MAX_CELLS):
+    """The most cells a quarter whose level-0 mesh has at most ``max_cells`` cells (bisection)."""
+    lo, hi = 2, 2
+    while cell_count(0, R_out, hi * 2, xi_cells) <= max_cells:
+        hi *= 2
+    hi *= 2
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        lo, hi = (mid, hi) if cell_count(0, R_out, mid, xi_cells) <= max_cells else (lo, mid)
+    return lo
 
 
 def square_R_out(m):

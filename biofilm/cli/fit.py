@@ -85,6 +85,31 @@ def configure(parser):
     parser.add_argument("--no-plot", action="store_true", help="skip the figure")
 
 
+#: Growth rates (1/s) the fit accepts: doubling times ln 2 / g from 69 s to 80 days, around the seed
+#: 0.6 / h. The fitted H = eta g r_i^2 / (4 Gamma) is proportional to g; beyond this range no start
+#: of the fit lies on the regime map's H axis (--g 1e10 returned no estimate at all).
+G_RANGE = (1e-7, 1e-2)
+#: Volume of one cell-matrix composite (um^3): the seed's is 4.93 (continuum.model.parameters).
+CELL_VOLUME_UM3_RANGE = (1e-2, 1e3)
+#: Shear moduli (Pa) an agarose law may give over its calibrated concentrations (0.1-3 %): the
+#: seed's law gives 20 Pa to 194 kPa; outside [1e-2 Pa, 1e9 Pa] no hydrogel is meant.
+AGAROSE_MODULUS_RANGE = (1e-2, 1e9)
+
+
+def check_agarose_law(slope, intercept):
+    """The law log10 mu = slope log10 c + intercept must give moduli in AGAROSE_MODULUS_RANGE over
+    the calibrated concentrations (ValueError naming both options otherwise)."""
+    import math
+
+    lo, hi = AGAROSE_MODULUS_RANGE
+    for percent in parameters.AGAROSE_CALIBRATED:
+        log_mu = slope * math.log10(percent / 100.0) + intercept
+        if not math.log10(lo) <= log_mu <= math.log10(hi):
+            raise ValueError(f"--agarose-slope {slope!r} and --agarose-intercept {intercept!r} give "
+                             f"mu = 10^{log_mu:.3g} Pa at {percent:g} % agarose, outside "
+                             f"[{lo:g}, {hi:g}] Pa")
+
+
 def run(args):
     """Validate, fit, write the three files; return the summary of :func:`continuum.model.fit.summary`."""
     groups = parse_groups(args.groups)
@@ -92,10 +117,12 @@ def run(args):
     validate.integer("--starts", args.starts, minimum=1, maximum=MAX_STARTS)
     validate.positive("--sigma-deg", args.sigma_deg)
     validate.positive("--sigma-radius-rel", args.sigma_radius_rel)
-    validate.positive("--g", args.g)
+    validate.in_range("--g", args.g, *G_RANGE)
     validate.finite("--agarose-slope", args.agarose_slope)
     validate.finite("--agarose-intercept", args.agarose_intercept)
-    cell_volume = validate.positive("--cell-volume-um3", args.cell_volume_um3) * fit.UM3
+    check_agarose_law(args.agarose_slope, args.agarose_intercept)
+    cell_volume = validate.in_range("--cell-volume-um3", args.cell_volume_um3,
+                                    *CELL_VOLUME_UM3_RANGE) * fit.UM3
     check_folder(args.out, "--out")
     for name in ("fit.json", "fit.csv") + (() if args.no_plot else ("fit.png",)):
         check_target(os.path.join(args.out, name), "--out")
