@@ -31,20 +31,22 @@ l_c = 0.19 r_i at every M); :func:`continuum.model.growth.integrate` gives eq. (
 each under ``--out-dir``/points/, reused by a rerun). ``--nu-check`` adds nu = 0.45 and 0.49 at three
 of the points (the stability sweep of the defaults).
 
-``--quick``: 2 x 1 points to V = 3 (tests). Writes ``summary.json``, ``points.csv`` and
+``--quick``: (M, H) = (0.01, 1e-3) and (10, 10) to V = 3 (tests). Writes ``summary.json``, ``points.csv`` and
 ``fe_regime_map.png`` (the finite-element regimes as squares on the ODE's map) under ``--out-dir``;
 ``main`` returns the summary: per point the two regimes and exponents, r_b of both, the process
 zone and cohesive length, Newton failures and cutbacks, and the count of agreeing points.
 """
 
 import os
+import sys
 import time
 
 import numpy as np
 from mpi4py import MPI
 
 from biofilm.files import write_csv_atomic, write_json_atomic
-from biofilm.sweep import study_results
+from biofilm.errors import SolverError
+from biofilm.sweep import read_records, run_sweep
 from continuum.fem.cohesive import delaminate
 from continuum.model import growth
 from continuum.model.energy_function import load_default
@@ -58,6 +60,10 @@ V_MAX = 394.55766243513926
 #: (M, H) of the stability check of the defaults at nu = 0.45 and 0.49 (one point a regime).
 NU_POINTS = ((0.01, 1.0), (10.0, 1e-3), (10.0, 100.0))
 NU_VALUES = (0.45, 0.49)
+#: --quick: one cavitating and one friction-limited point (eq. (14): friction takes over at V = 0.59
+#: for M = 10, H = 10), to V = 3.
+QUICK_POINTS = ((0.01, 1e-3), (10.0, 10.0))
+QUICK_V_MAX = 3.0
 
 
 def point_task(point):
@@ -98,7 +104,8 @@ def figure(records, V_max, path):
 
 
 def main(argv=None):
-    parser = option_parser(__doc__, "fe_regime_map", quick_help="2 x 1 points to V = 3 (for tests)")
+    parser = option_parser(__doc__, "fe_regime_map",
+                           quick_help="two points, (M, H) = (0.01, 1e-3) and (10, 10), to V = 3 (tests)")
     parser.add_argument("--n-M", type=int, default=5, help="points along M (default 5)")
     parser.add_argument("--n-H", type=int, default=5, help="points along H (default 5)")
     parser.add_argument("--V-max", type=float, default=V_MAX,
@@ -108,11 +115,18 @@ def main(argv=None):
                         help=f"also nu = {NU_VALUES} at (M, H) = {NU_POINTS}")
     args = parser.parse_args(argv)
     if args.quick:
-        args.n_M, args.n_H, args.V_max, args.per_decade = 2, 1, 3.0, 4
-    todo, M_axis, H_axis = points(args.n_M, args.n_H, args.V_max, args.nu_check, args.per_decade)
+        args.V_max, args.per_decade = QUICK_V_MAX, 4
+        todo = [{"M": M, "H": H, "nu": 0.5, "V_max": args.V_max, "per_decade": args.per_decade}
+                for M, H in QUICK_POINTS]
+    else:
+        todo, _, _ = points(args.n_M, args.n_H, args.V_max, args.nu_check, args.per_decade)
     t0 = time.perf_counter()
-    results, swept = study_results(todo, point_task, os.path.join(args.out_dir, "points"),
-                                   "fe_regime_map")
+    sweep_dir = os.path.join(args.out_dir, "points")
+    swept = run_sweep(todo, point_task, sweep_dir, retry_failed=True,
+                      progress=sys.stderr.isatty(), label="fe_regime_map")
+    found = read_records(sweep_dir, todo)
+    results = [found[i]["result"] if found[i]["status"] == "ok" else failed_record(todo[i], found[i])
+               for i in range(len(todo))]
     rows, table = [], []
     for rec in results:
         p, s, ode = rec["point"], rec["summary"], rec["ode"]
@@ -141,7 +155,24 @@ def main(argv=None):
               f"({e['exponent']:.3f})  ODE {e['regime_ode']:<17s} ({e['exponent_ode']:.3f})  "
               f"r_b {e['r_b']:.4g} / {e['r_b_ode']:.4g}  {e['seconds']:.0f} s")
     print(f"agree at {summary['agree']} of {summary['points']} points; {summary['seconds']:.0f} s")
+    if swept["failed"]:
+        # the figure and tables show the failed points (crosses, NaN rows); the run is no success
+        raise SolverError(f"{swept['failed']} path(s) failed (records under {sweep_dir}): "
+                          + "; ".join(f["error"] for f in swept["failed_points"]))
     return summary
+
+
+def failed_record(point, record):
+    """A row for a path that failed: its point, the ODE's regime, NaN for every FE number."""
+    ode = growth.integrate(point["H"], point["M"], point["V_max"])
+    nan = float("nan")
+    summary = {k: nan for k in ("exponent", "r_b", "theta_deg", "friction_fraction", "sigma_max",
+                                "cohesive_length", "process_zone", "max_energy_balance_error",
+                                "newton_failures", "newton_iterations", "seconds")}
+    summary.update(regime="failed", snaps_crossed=[], error=record.get("error"))
+    return {"point": point, "summary": summary,
+            "ode": {"regime": str(ode.regime[-1]), "exponent": ode.slope(),
+                    "r_b": float(ode.r_b[-1]), "V_star": ode.V_star}}
 
 
 CSV_COLUMNS = ["M", "H", "nu", "regime", "regime_ode", "agree", "exponent", "exponent_ode", "r_b",

@@ -174,7 +174,8 @@ class RegimeMap:
             Small labels next to points (e.g. agarose concentrations).
         markers : list of (label, M array, H array, regime labels), optional
             Points of another model drawn as squares in the colour of their own regime, so a square
-            that stands out from the map beneath it is a disagreement.
+            that stands out from the map beneath it is a disagreement; a label that is no regime
+            (a run that failed) is drawn as a cross.
         """
         import matplotlib
 
@@ -209,9 +210,15 @@ class RegimeMap:
             (line,) = ax.plot(Mp, Hp, "o-", ms=3, lw=1.2, label=label)
             handles.append(line)
         for label, Mm, Hm, labels in markers or ():
-            ax.scatter(Mm, Hm, c=regime_code(np.asarray(labels)), cmap=cmap, norm=norm, marker="s",
+            Mm, Hm, codes = np.asarray(Mm), np.asarray(Hm), regime_code(np.asarray(labels))
+            ok = codes >= 0
+            ax.scatter(Mm[ok], Hm[ok], c=codes[ok], cmap=cmap, norm=norm, marker="s",
                        s=90, edgecolors="k", linewidths=1.2, zorder=4, clip_on=False)
             handles.append(Line2D([], [], marker="s", ls="", mfc="w", mec="k", label=label))
+            if not ok.all():  # a label that is no regime: a point that has none (a failed run)
+                ax.scatter(Mm[~ok], Hm[~ok], marker="x", c="k", s=90, zorder=5, clip_on=False)
+                handles.append(Line2D([], [], marker="x", ls="", color="k",
+                                      label=f"{label}: no result"))
         for text, Ma, Ha in annotations or ():
             ax.annotate(text, (Ma, Ha), xytext=(0, 6), textcoords="offset points", fontsize=7,
                         ha="center")

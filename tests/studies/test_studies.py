@@ -17,7 +17,8 @@ def _run(module, tmp_path, *extra):
 
 @pytest.mark.parametrize("name", ["energy_function", "regime_map", "contact_angle_vs_agarose",
                                   "ode_convergence", "fit_example", "cohesive_vs_energy_model",
-                                  "delamination_bifurcation", "agents_vs_continuum"])
+                                  "delamination_bifurcation", "agents_vs_continuum",
+                                  "fe_regime_map"])
 def test_every_study_prints_help_without_running(name, capsys):
     import importlib
 
@@ -98,6 +99,22 @@ def test_cohesive_approaches_energy_model_at_the_strongest_interface(tmp_path):
     strongest = max(out["cases"].values(), key=lambda c: c["sigma_max"])
     assert strongest["V"] == pytest.approx(1.5)
     assert strongest["r_b"] == pytest.approx(strongest["r_b_energy_model"], rel=0.05)
+
+
+def test_fe_regime_map_agrees_with_eq_14_on_its_quick_points(tmp_path):
+    # ~25 s serial (two FE paths to V = 3): a pinned cavitating point and a friction-limited one
+    # (friction fraction 0.9 at V = 3 in eq. (14)); the FE exponent there follows eq. (14)'s.
+    from studies import fe_regime_map as study
+
+    out = _run(study, tmp_path)
+    assert out["agree"] == out["points"] == 2
+    rows = {(r["M"], r["H"]): r for r in out["rows"]}
+    pinned, friction = rows[(0.01, 1e-3)], rows[(10.0, 10.0)]
+    assert pinned["regime"] == "cavitation" and pinned["r_b"] == 1.0
+    assert friction["regime"] == "friction-limited"
+    assert friction["exponent"] == pytest.approx(friction["exponent_ode"], abs=0.05)
+    assert friction["max_energy_balance_error"] < 0.01
+    assert (tmp_path / "fe_regime_map.png").stat().st_size > 0
 
 
 def test_delamination_bifurcation_energy_balance(tmp_path):
