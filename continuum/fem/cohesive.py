@@ -30,7 +30,8 @@ from continuum.fem.blister import Blister, cavity_volume
 from continuum.fem.cohesive_law import (OPENED, CubicLaw, cohesive_length, critical_opening,
                                         energy_fraction, fracture_energy,
                                         interface_energy_density, opened_indicator)
-from continuum.fem.friction_law import check_friction, friction_potential_coefficient
+from continuum.fem.friction_law import (check_friction, friction_opening_factor,
+                                        friction_potential_coefficient)
 from continuum.model.growth import EXPONENT_WINDOW_DECADES
 from meshes.interface import AXIS, DEFECT, INTERFACE, interface_msh
 
@@ -131,9 +132,13 @@ class CohesiveBlister(Blister):
     def __init__(self, M, sigma_max=None, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
                  opened="damage", beta=1.0, toughness=None,
                  R_out_factor=50.0, pressure=None, h_min=None, grading=DEFAULT_GRADING,
-                 factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD, H=0.0):
+                 factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD, H=0.0,
+                 friction_opening=None):
         self.M = validate.positive("M", M)
         self.H = check_friction(H)
+        # None: the opening scale of the area measure follows the friction force, step by step
+        self.friction_opening = (None if friction_opening is None else
+                                 validate.in_range("friction_opening", friction_opening, 1.0, 1e3))
         chosen = default_settings(M, sigma_max=sigma_max, pressure=pressure)
         sigma_max, pressure = chosen["sigma_max"], chosen["pressure"]
         self.law = CubicLaw(fracture_energy(M), validate.positive("sigma_max", sigma_max), beta)
@@ -165,6 +170,8 @@ class CohesiveBlister(Blister):
         # the reference state (V_n, A_n) is (k/2)(A - A_n)^2, k = Gamma H / (2 pi ln(V / V_n)).
         self._friction_k = 0.0
         self._friction_reference = (0.0, self.debonded_area(), 0.0)  # (V_n, A_n, force at n)
+        self.area_lag_factor = 1.0
+        self.front_friction = 0.0
         self.friction_dissipated = 0.0
         self.work = 0.0
         self.energy_released = 0.0  # by snap-throughs: crossed with relax_to or stepped over
@@ -256,6 +263,11 @@ class CohesiveBlister(Blister):
         volume = cavity_volume(u, R, ds(DEFECT)) + cavity_volume(u, R, ds(INTERFACE), chi)
         # The debonded area A = pi r_i^2 + int psi / Gamma 2 pi R dR (continuum.fem.friction_law);
         # its rate is what basal friction resists.
+        if self.H > 0.0:
+            # the same cubic energy fraction on the opening scale c delta_c, c = sqrt(1 + f / Gamma)
+            # (continuum.fem.friction_law.friction_opening_factor), updated after every step
+            self.opening_scale = dolfinx.fem.Constant(self.mesh, float(self.friction_opening or 1.0))
+            stored = energy_fraction(u, self.kappa, self.gamma * self.opening_scale, self.law)
         self._opened_area = stored * 2 * math.pi * R * ds(INTERFACE)
         # Pseudo-viscous term for crossing a snap-through (relax_to); zero along a stable path.
         self.viscosity = dolfinx.fem.Constant(self.mesh, 0.0)
@@ -273,6 +285,9 @@ class CohesiveBlister(Blister):
         return self._interface_energy + damping + self.friction_force * self._opened_area, volume
 
     # -- friction (Supplementary Notes 2, eqs. (8)-(12)) -----------------------------------------
+    def _opening_value(self):
+        return float(self.opening_scale.value) if self.H > 0.0 else 1.0
+
     def debonded_area(self):
         """A = pi r_i^2 + int_interface psi / Gamma 2 pi R dR (continuum.fem.friction_law): the debonded
         area whose rate friction resists (units r_i^2)."""
@@ -282,7 +297,8 @@ class CohesiveBlister(Blister):
         """k of the friction potential (k/2)(A - A_n)^2 for a step from the reference volume V_n to
         ``V_target`` (:func:`friction_potential_coefficient`)."""
         V_n = self._friction_reference[0]
-        return friction_potential_coefficient(self.H, self.law.Gamma, V_n, V_target)
+        return self.area_lag_factor * friction_potential_coefficient(self.H, self.law.Gamma, V_n,
+                                                                     V_target)
 
 
     def _assemble_residual(self):
@@ -315,12 +331,22 @@ class CohesiveBlister(Blister):
             force = self._friction_k * (A - A_n)
             self.friction_dissipated += 0.5 * (force_n + force) * (A - A_n)
             self._friction_reference = (self.V, None, force)
+            # per unit of the front's area pi r_b^2 (the eq. (12) force): force d A / d A_front
+            self.front_friction = force / math.sqrt(self.area_lag_factor)
+            if self.friction_opening is None:
+                self.opening_scale.value = friction_opening_factor(
+                    force / (force + self.law.Gamma) if force > 0.0 else 0.0)
         self._converged_history()
         if self.H > 0.0 and float(self.viscosity.value) == 0.0:
             # Re-measured after the history update, like the volume (the update opens more of the
             # base at fixed u).
             V_n, _, force = self._friction_reference
-            self._friction_reference = (V_n, self.debonded_area(), force)
+            A_n = self.debonded_area()
+            self._friction_reference = (V_n, A_n, force)
+            # A = pi r_A^2 trails the broken front r_b by the width of the area measure, so a
+            # step of the front changes A by 2 pi r_A dr instead of 2 pi r_b dr: (r_b / r_A)^2 on k
+            # makes the potential that of the sharp front pi r_b^2 (friction_law, "Lag").
+            self.area_lag_factor = max(self.front()[0]**2 * math.pi / A_n, 1.0)
 
     def _converged_history(self):
         # Work done on the gel: the pressure times the change of V(u; chi) at the indicator chi
@@ -377,11 +403,13 @@ class CohesiveBlister(Blister):
     def snapshot(self):
         return (super().snapshot(), self.kappa.x.array.copy(), self.work, self._last_VP, self._gap,
                 self.energy_released, len(self.jumps), len(self.cycled), self._friction_reference,
-                self.friction_dissipated)
+                self.friction_dissipated, self._opening_value(), self.area_lag_factor)
 
     def restore(self, snap):
         (base, kappa, self.work, self._last_VP, self._gap, self.energy_released, jumps, cycled,
-         self._friction_reference, self.friction_dissipated) = snap
+         self._friction_reference, self.friction_dissipated, opening, self.area_lag_factor) = snap
+        if self.H > 0.0:
+            self.opening_scale.value = opening
         super().restore(base)
         self.kappa.x.array[:] = kappa
         del self.jumps[jumps:]
@@ -628,7 +656,7 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
                         interface_energy=interface, dissipated=dissipated, work=problem.work,
                         h=state.h, newton_iterations=state.newton_iterations,
                         released=problem.energy_released, friction=problem.friction_dissipated,
-                        friction_force=problem._friction_reference[2])
+                        friction_force=problem.front_friction)
         samples.append(sample)
         if progress is not None:
             progress(sample)
@@ -877,7 +905,7 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="da
                V_start=1e-2, per_decade=8, r_fine=None, toughness=None, max_step_ratio=1.25,
                pressure=None, h_min=None, grading=DEFAULT_GRADING,
                factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD,
-               progress=None, problem_out=None, cross_snaps=True, H=0.0):
+               progress=None, problem_out=None, cross_snaps=True, H=0.0, friction_opening=None):
     """Grow the biofilm from V_start to V_max on the cohesive interface; a :class:`Delamination`.
 
     Parameters
@@ -889,6 +917,10 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="da
     H : float
         Friction number eta g r_i^2 / (4 Gamma) of eq. (14), in [0, H_MAX]
         (:mod:`continuum.fem.friction_law`); 0: no basal friction.
+    friction_opening : float, optional
+        Opening scale of the debonded-area measure in units of delta_c, in [1, 1e3]; default (None)
+        sqrt(1 + f / Gamma) at the friction force f of the last step
+        (:func:`continuum.fem.friction_law.friction_opening_factor`).
     sigma_max, pressure, h_min : optional
         Interface strength (units of mu), pressure space, base cell size; each one left None is
         chosen from M by :func:`default_settings` (recorded in :attr:`Delamination.defaults`).
@@ -915,6 +947,7 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="da
     M = validate.positive("M", M)
     H = check_friction(H)
     chosen = default_settings(M, sigma_max, pressure, h_min, level, nu)
+
     sigma_max, pressure = chosen["sigma_max"], chosen["pressure"]
     defaults = {name: chosen[name] for name in chosen["defaulted"]}
     V_max = validate.positive("V_max", V_max)
@@ -926,7 +959,8 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="da
         r_fine = default_fine_radius(M, V_max, sigma_max, 0.5 if nu == 0.5 else nu, H)
     problem = CohesiveBlister(M, sigma_max, r_fine=r_fine, level=level, nu=nu, opened=opened,
                               toughness=toughness, pressure=pressure, h_min=h_min,
-                              grading=grading, factorization=factorization, comm=comm, H=H)
+                              grading=grading, factorization=factorization, comm=comm, H=H,
+                              friction_opening=friction_opening)
     snaps = [] if cross_snaps else None
     samples = trajectory(problem, volume_path(V_max, V_start, per_decade), max_step_ratio, progress,
                          snaps=snaps, snap_cutbacks=10)

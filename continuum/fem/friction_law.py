@@ -41,13 +41,29 @@ Where A is measured
     D / Gamma = 4 s^3 - 3 s^4 (still C0) the path took 117 solves of which 38 failed, 1353 Newton
     iterations and two snap-through crossings; with psi / Gamma 86 solves, 1 failed, 423 iterations,
     none crossed, and r_b(10) within 0.8 % of eq. (14).
+
+Process zone under friction
+    The friction force f per unit debonded area acts where A changes, in the process zone, on top of
+    the cohesive traction: the front resists with Gamma + f. Measured on the cohesive law's own
+    opening scale (psi / Gamma), friction scales the law by 1 + f / Gamma, strength included, so the
+    process zone shrinks to l_c / (1 + f / Gamma) and the base mesh (l_c / 2.5 a cell) no longer
+    resolves it once friction dominates (M = 10, H = 0.1: f / Gamma ~ 7 by V = 1e3; Newton found no
+    equilibrium past V = 324). Measured instead on the same cubic fraction with the opening scale
+    c delta_c, the peak friction traction is f 16 / (9 c delta_c), and the zone of the combined law,
+    E* (Gamma + f) / sigma_eff^2, stays at l_c = E* Gamma / sigma_max^2 for c = sqrt(1 + f / Gamma).
+    c follows the friction force: after every converged step it is set from that step's f (and A_n
+    re-measured with it), so the area measure is as sharp as the law's while friction is weak.
+    Measured: c fixed at its largest value on the path (from eq. (14)) let the front run ahead of
+    eq. (14) while f was still small (M = 10, H = 100: r_b = 2.08 at V = 5.4 against 1.3); following f,
+    r_b(30) = 1.768 against eq. (14)'s 1.714.
 """
 
 import math
 
 from biofilm import validate
 
-__all__ = ["H_MAX", "check_friction", "friction_potential_coefficient"]
+__all__ = ["H_MAX", "PHI_CAP", "check_friction", "friction_potential_coefficient",
+           "friction_opening_factor"]
 
 #: Largest friction number accepted. Paths are measured up to H = 1e3 (docs/cohesive.md); at 1e4 the
 #: friction term of eq. (14) exceeds the adhesion term by 1e4 already at r_b = 1, i.e. the front is
@@ -61,6 +77,19 @@ def check_friction(H):
     if not 0.0 <= value <= H_MAX:
         raise ValueError(f"H must lie in [0, {H_MAX:g}], got {H!r}")
     return value
+
+
+#: Friction fraction at which friction_opening_factor stops growing (friction 999 times the adhesion).
+PHI_CAP = 0.999
+
+
+def friction_opening_factor(phi):
+    """sqrt(1 + f / Gamma), f / Gamma = phi / (1 - phi): the opening scale of the area measure, in
+    units of the cohesive law's delta_c, that keeps the process zone of friction plus adhesion at
+    the cohesive length of adhesion alone (module docstring, "Process zone under friction"); phi is
+    the friction fraction f / (f + Gamma), capped at PHI_CAP."""
+    phi = min(max(float(phi), 0.0), PHI_CAP)
+    return math.sqrt(1.0 + phi / (1.0 - phi))
 
 
 def friction_potential_coefficient(H, Gamma, V_n, V):
