@@ -56,6 +56,15 @@ Process zone under friction
     Measured: c fixed at its largest value on the path (from eq. (14)) let the front run ahead of
     eq. (14) while f was still small (M = 10, H = 100: r_b = 2.08 at V = 5.4 against 1.3); following f,
     r_b(30) = 1.768 against eq. (14)'s 1.714.
+
+Lag
+    Any area measured from the interface's state trails the broken front: A = pi r_A^2 with r_A a
+    little inside r_b (by about the width of the measure's zone), so a step dr of the front changes A
+    by 2 pi r_A dr, not 2 pi r_b dr, and friction on A would be (r_A / r_b)^2 too weak. The step
+    coefficient therefore carries (r_b / r_A)^2 = pi r_b^2 / A_n of the last converged state (at
+    least 1), which makes (k/2)(A - A_n)^2 the potential of the sharp front pi r_b^2 to first order.
+    Measured (M = 10, H = 100, V to 1e3): r_b(1e3) = 3.908 against eq. (14)'s 3.785 (+3.3 %); without
+    the factor 4.031 (+6.5 %).
 """
 
 import math
