@@ -41,9 +41,8 @@ def friction_path():
 
 def test_friction_path_follows_eq_14(friction_path):
     # The cohesive model with friction against eq. (14) at the same H and M on the shipped table.
-    # Measured (level 0, sigma_max = mu, the fine base to 1.25 r_b of eq. (14) at V = 10): -4.7 % at
-    # V = 1 (the process zone delays the onset, as at H = 0), -1.3 % at V = 10; the gap closes as r_b
-    # grows against l_c (a fine base to r = 30: -0.8 %, the level-0 mesh's 5e-3).
+    # Measured (level 0, sigma_max = mu, the fine base to 1.25 r_b of eq. (14) at V = 10): -0.7 %
+    # at V = 10; larger just past the onset, which the process zone delays as at H = 0.
     samples = friction_path.samples
     V = np.array([s.V for s in samples])
     r_b = np.array([s.r_b for s in samples])
