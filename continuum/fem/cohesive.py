@@ -49,6 +49,9 @@ SIGMA_REFERENCE_M = 10.0
 # docs/cohesive.md): where the energy model's onset V* lies beyond this volume the default pressure
 # space is dg0 (default_settings).
 DG0_ONSET_VOLUME = 50.0
+# Above this onset volume (and up to DG0_ONSET_VOLUME) the default opened indicator is "energy"
+# (default_settings).
+ENERGY_OPENED_ONSET = 1.0
 DEFAULT_LEVEL = 0
 # Base cell size at level 0: min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH), halved per level.
 # Measured (M = 10, sigma_max = mu, to V = 1e3; docs/benchmarks.md): r_b of l_c / 2.5 differs from
@@ -90,8 +93,9 @@ class CohesiveBlister(Blister):
         Refinement level: the base cell size is min(0.08, l_c / 2.5) / 2^level.
     nu : float
         Poisson ratio (0.5 or [0.3, 0.5)).
-    opened : {"damage", "opening", "softening"}
-        Definition of the part of the interface on which the pressure acts.
+    opened : {"damage", "opening", "softening", "energy"}, optional
+        Definition of the part of the interface on which the pressure acts; default from M
+        (:func:`default_settings`).
     beta : float
         See :class:`CubicLaw`.
     toughness : callable, optional
@@ -130,7 +134,7 @@ class CohesiveBlister(Blister):
     cycle_tolerances = None
 
     def __init__(self, M, sigma_max=None, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
-                 opened="damage", beta=1.0, toughness=None,
+                 opened=None, beta=1.0, toughness=None,
                  R_out_factor=50.0, pressure=None, h_min=None, grading=DEFAULT_GRADING,
                  factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD, H=0.0,
                  friction_opening=None):
@@ -139,8 +143,8 @@ class CohesiveBlister(Blister):
         # None: the opening scale of the area measure follows the friction force, step by step
         self.friction_opening = (None if friction_opening is None else
                                  validate.in_range("friction_opening", friction_opening, 1.0, 1e3))
-        chosen = default_settings(M, sigma_max=sigma_max, pressure=pressure)
-        sigma_max, pressure = chosen["sigma_max"], chosen["pressure"]
+        chosen = default_settings(M, sigma_max=sigma_max, pressure=pressure, opened=opened)
+        sigma_max, pressure, opened = chosen["sigma_max"], chosen["pressure"], chosen["opened"]
         self.law = CubicLaw(fracture_energy(M), validate.positive("sigma_max", sigma_max), beta)
         self.opened = validate.choice("opened", opened, OPENED)
         self.r_fine = float(r_fine)
@@ -687,7 +691,8 @@ def _step_over(problem, V_from, V_end, factors=STEP_OVER_FACTORS):
                            f"by {factors} failed", step=None)
 
 
-def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT_LEVEL, nu=0.5):
+def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT_LEVEL, nu=0.5,
+                     opened=None):
     """The settings of a path at modulus number M: each one given (not None) is kept, each one left
     None is chosen from M so that every regime of eq. (14) runs. A dict with the keys sigma_max,
     pressure, h_min (h_min None: the level rule of :class:`CohesiveBlister`, whose value is returned
@@ -706,6 +711,13 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
     * pressure = dg0 where the energy model's onset V* (continuum.model.growth.onset_volume) lies
       beyond V = 50 (M below about 0.06): the bulb then grows past the size at which Taylor-Hood stops
       Newton at the defect edge. Otherwise Taylor-Hood ("continuous").
+    * opened = "energy" where 1 < V* <= 50 (M from about 0.066 to 2: Taylor-Hood paths that leave a
+      cavitated bulb), else "damage". The secant damage chi = s (2 - s) makes the cavity volume's
+      gradient jump where a node switches between loading and unloading, and on the way out of a
+      bulb Newton cycled there at every step size: with "damage" M = 0.1 stopped at V = 92.5 (H = 0)
+      and 121 (H = 1e-3), M = 1 at V = 76 (H = 1e-3); with "energy" (C1) M = 0.1 reached V = 430
+      (H = 0) and M = 1 passed V = 222 (H = 1e-3). Where the onset is early (M = 10) both run; "damage"
+      stays the default there, the path the accuracy tables measure.
     """
     from continuum.model.growth import onset_volume
 
@@ -723,7 +735,12 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
         l_c = cohesive_length(fracture_energy(M), sigma_max, 0.5 if nu == 0.5 else nu)
         h_min = min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH) / 2.0**level
         defaulted.append("h_min")
-    return {"sigma_max": sigma_max, "pressure": pressure, "h_min": h_min, "defaulted": defaulted}
+    if opened is None:
+        opened = "energy" if ENERGY_OPENED_ONSET < onset_volume(M) <= DG0_ONSET_VOLUME else "damage"
+        defaulted.append("opened")
+    opened = validate.choice("opened", opened, OPENED)
+    return {"sigma_max": sigma_max, "pressure": pressure, "h_min": h_min, "opened": opened,
+            "defaulted": defaulted}
 
 
 def default_fine_radius(M, V_max, sigma_max, nu=0.5, H=0.0):
@@ -901,7 +918,7 @@ class Delamination:
         write_csv_atomic(path, header, names, rows)
 
 
-def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="damage",
+def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened=None,
                V_start=1e-2, per_decade=8, r_fine=None, toughness=None, max_step_ratio=1.25,
                pressure=None, h_min=None, grading=DEFAULT_GRADING,
                factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD,
@@ -946,9 +963,8 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened="da
     """
     M = validate.positive("M", M)
     H = check_friction(H)
-    chosen = default_settings(M, sigma_max, pressure, h_min, level, nu)
-
-    sigma_max, pressure = chosen["sigma_max"], chosen["pressure"]
+    chosen = default_settings(M, sigma_max, pressure, h_min, level, nu, opened)
+    sigma_max, pressure, opened = chosen["sigma_max"], chosen["pressure"], chosen["opened"]
     defaults = {name: chosen[name] for name in chosen["defaulted"]}
     V_max = validate.positive("V_max", V_max)
     if not 1.0 < max_step_ratio <= 4.0:

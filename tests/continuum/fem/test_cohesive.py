@@ -141,13 +141,17 @@ def test_default_settings_follow_the_regime_of_M():
     assert cohesive_length(fracture_energy(0.01), small["sigma_max"]) == pytest.approx(l_ref, rel=1e-12)
     assert small["h_min"] == pytest.approx(ref["h_min"], rel=1e-12)
     assert small["pressure"] == "dg0"
-    assert sorted(small["defaulted"]) == ["h_min", "pressure", "sigma_max"]
-    # Intermediate M: stronger than mu, but Taylor-Hood (onset V* = 24 at M = 0.1, short bulbs).
+    assert sorted(small["defaulted"]) == ["h_min", "opened", "pressure", "sigma_max"]
+    # Intermediate M: stronger than mu, but Taylor-Hood (onset V* = 24 at M = 0.1, short bulbs), and
+    # the C1 opened indicator where the path leaves a cavitated bulb (1 < V* <= 50).
     assert default_settings(0.1)["pressure"] == "continuous"
     assert 1.0 < default_settings(1.0)["sigma_max"] < default_settings(0.1)["sigma_max"]
+    assert [default_settings(M)["opened"] for M in (0.01, 0.1, 1.0, 3.0, 10.0, 100.0)] == [
+        "damage", "energy", "energy", "damage", "damage", "damage"]
     # Whatever the caller sets is kept.
-    mine = default_settings(0.01, sigma_max=300.0, pressure="continuous", h_min=0.04)
-    assert mine == {"sigma_max": 300.0, "pressure": "continuous", "h_min": 0.04, "defaulted": []}
+    mine = default_settings(0.01, sigma_max=300.0, pressure="continuous", h_min=0.04, opened="softening")
+    assert mine == {"sigma_max": 300.0, "pressure": "continuous", "h_min": 0.04, "opened": "softening",
+                    "defaulted": []}
 
 
 def test_cli_small_M_cavitates_with_the_defaults(run_cli, tmp_path):
@@ -158,7 +162,7 @@ def test_cli_small_M_cavitates_with_the_defaults(run_cli, tmp_path):
                              "--json", cwd=tmp_path)
     assert code == 0, err
     summary = json.loads(out)
-    assert set(summary["defaults"]) == {"sigma_max", "pressure", "h_min"}
+    assert set(summary["defaults"]) == {"sigma_max", "pressure", "h_min", "opened"}
     assert summary["pressure"] == "dg0" and summary["sigma_max"] == summary["defaults"]["sigma_max"]
     assert summary["r_b"] == 1.0 and summary["V_star"] is None
     assert summary["theta_deg"] > 120.0
@@ -171,7 +175,7 @@ def test_cli_small_M_cavitates_with_the_defaults(run_cli, tmp_path):
 def test_cli_explicit_settings_override_the_defaults(run_cli, tmp_path):
     code, out, err = run_cli("delaminate", "--M", "0.01", "--V-max", "0.05", "--per-decade", "2",
                              "--sigma-max", "50", "--pressure", "continuous", "--h-min", "0.1",
-                             "--json", cwd=tmp_path)
+                             "--opened", "damage", "--json", cwd=tmp_path)
     assert code == 0, err
     summary = json.loads(out)
     assert summary["defaults"] == {}
@@ -180,7 +184,7 @@ def test_cli_explicit_settings_override_the_defaults(run_cli, tmp_path):
                              "--sigma-max", "50", "--json", cwd=tmp_path)
     assert code == 0, err
     summary = json.loads(out)
-    assert set(summary["defaults"]) == {"pressure", "h_min"} and summary["sigma_max"] == 50.0
+    assert set(summary["defaults"]) == {"pressure", "h_min", "opened"} and summary["sigma_max"] == 50.0
     assert summary["pressure"] == "dg0"
     # l_c = 4 Gamma / 50^2 at M = 0.01 is 0.076 r_i: the level rule puts l_c / 2.5 per cell
     assert summary["h_min"] == pytest.approx(4 * fracture_energy(0.01) / 50.0**2 / 2.5, rel=1e-9)
