@@ -103,8 +103,10 @@ def run(M, sigma, V_max, level, toughness, per_decade, r_fine=None, budget=None)
     """
     t0 = time.perf_counter()
     r_fine = r_fine or default_fine_radius(M, V_max, sigma)
+    # opened = damage at every M: the indicator the study's numbers were measured with
+    # (docs/cohesive.md); the default from M would take "energy" at M = 1.
     problem = CohesiveBlister(M, sigma, r_fine=r_fine, level=level, toughness=toughness,
-                              comm=MPI.COMM_SELF)
+                              opened="damage", comm=MPI.COMM_SELF)
     snaps, samples = [], []
 
     def progress(sample):

@@ -254,7 +254,7 @@ def test_unstable_jump_is_detected_and_its_energy_released():
     from studies.delamination_bifurcation import random_toughness
 
     result = delaminate(1.0, 10.0, sigma_max=1.0, level=0, r_fine=8.420330154069285,
-                        toughness=random_toughness(0, 0.5, 0.3))
+                        toughness=random_toughness(0, 0.5, 0.3), opened="damage")
     assert result.jumps, "no jump detected"
     for jump in result.jumps:
         assert jump["energy_released"] > 0.0
