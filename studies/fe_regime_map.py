@@ -100,7 +100,7 @@ def figure(records, V_max, path):
                 np.array([r["point"]["M"] for r in grid]), np.array([r["point"]["H"] for r in grid]),
                 [r["summary"]["regime"] for r in grid])]
     rmap.plot(path, markers=markers,
-              title=f"regimes at V = {V_max:.4g} r_i³: eq. (14) (colours) and the FE model (squares)")
+              title=f"V = {V_max:.4g} r_i³: eq. (14) (colours), FE model (squares)")
 
 
 def main(argv=None):
