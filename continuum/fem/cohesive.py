@@ -32,7 +32,7 @@ from continuum.fem.cohesive_law import (OPENED, CubicLaw, cohesive_length, criti
                                         interface_energy_density, opened_indicator)
 from continuum.fem.friction_law import (check_friction, friction_opening_factor,
                                         friction_potential_coefficient)
-from continuum.model.growth import EXPONENT_WINDOW_DECADES
+from continuum.model.growth import EXPONENT_WINDOW_DECADES, secant_slope
 from meshes.interface import AXIS, DEFECT, INTERFACE, interface_msh
 
 # The law's names used by callers of this module (fracture_energy, OPENED) stay importable here.
@@ -798,13 +798,7 @@ class Delamination:
     def slope(self, decades=EXPONENT_WINDOW_DECADES):
         """Secant slope d ln r_b / d ln V over the last ``decades`` decades (the whole path if shorter),
         the local exponent of continuum.model.growth.Trajectory.slope."""
-        V = np.array([s.V for s in self.samples])
-        r = np.array([s.r_b for s in self.samples])
-        lV = np.log(V)
-        lo = max(lV[-1] - decades * math.log(10.0), lV[0])
-        if lV[-1] == lo:
-            return 0.0
-        return float((math.log(r[-1]) - np.interp(lo, lV, np.log(r))) / (lV[-1] - lo))
+        return secant_slope([s.V for s in self.samples], [s.r_b for s in self.samples], decades)
 
     def friction_fractions(self):
         """The friction fraction phi of continuum.model.regimes at every sample, measured in this

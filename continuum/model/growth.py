@@ -52,7 +52,7 @@ from continuum.model.energy_function import load_default
 
 __all__ = ["adhesion_term", "elastic_drive", "growth_rate", "griffith_residual",
            "friction_limited_rate", "contact_angle", "onset_volume", "quasi_static_radius",
-           "Trajectory", "check_inputs", "check_tolerances", "integrate"]
+           "Trajectory", "check_inputs", "check_tolerances", "integrate", "secant_slope"]
 
 #: Default start volume (units of r_i^3). The interface starts pinned (r = 1) at V0; 1e-6 lies far
 #: below the onset V* ~ (4 / (3 M))^(1/2) for every M < 1e12, so the start never affects V*.
@@ -88,6 +88,17 @@ DEFAULT_STEPS_PER_DECADE = 1000
 DEFAULT_SAMPLES_PER_DECADE = 40
 #: Width (decades of V) of the window of the reported end-of-run exponent.
 EXPONENT_WINDOW_DECADES = 0.5
+
+
+def secant_slope(V, r_b, decades=EXPONENT_WINDOW_DECADES):
+    """Secant slope of ln r_b against ln V over the last ``decades`` decades of a path (the local
+    exponent); a path shorter than ``decades`` uses its whole span, a single volume gives 0."""
+    lV = np.log(np.asarray(V, dtype=float))
+    lr = np.log(np.asarray(r_b, dtype=float))
+    lo = max(lV[-1] - decades * math.log(10.0), lV[0])
+    if lV[-1] == lo:
+        return 0.0
+    return float((lr[-1] - np.interp(lo, lV, lr)) / (lV[-1] - lo))
 
 
 # --------------------------------------------------------------------------- the equations
@@ -223,14 +234,9 @@ class Trajectory:
     options: dict = field(default_factory=dict)
 
     def slope(self, decades=EXPONENT_WINDOW_DECADES):
-        """Secant slope of ln r_b against ln V over the last ``decades`` decades of the run.
-
-        Runs shorter than ``decades`` use their whole span.
-        """
-        lV = np.log(self.V)
-        lo = max(lV[-1] - decades * math.log(10.0), lV[0])
-        lr_lo = np.interp(lo, lV, np.log(self.r_b))
-        return float((math.log(self.r_b[-1]) - lr_lo) / (lV[-1] - lo))
+        """Secant slope of ln r_b against ln V over the last ``decades`` decades of the run
+        (:func:`secant_slope`)."""
+        return secant_slope(self.V, self.r_b, decades)
 
     def summary(self):
         """The end-of-run numbers printed by ``biofilm grow --json``."""
