@@ -1,4 +1,4 @@
-"""Stress test of the f(x) solver: x in [1e-4, 1e3], nu in {0.3, 0.45, 0.49, 0.5}, levels 0 and 1.
+"""Stress test of the f(x) solver: x in [1e-4, 1e3], nu in {0.25, 0.3, 0.45, 0.49, 0.5}, levels 0 and 1.
 
 With ``--shipped``: instead, the meshes of the shipped table's element (P2+bubble / P1disc, square cells,
 R_out = cosh 2 pi) from 8 to 24 cells a quarter, nu = 0.5, on the table's 71 points.
@@ -7,6 +7,7 @@ Records, for every (nu, level): points reached, Newton failures that survived cu
 reason), cutbacks and the largest Newton iteration count of any point. Prints a Markdown table.
 
     python -m benchmarks.f_stress        (from the repository root)
+    python -m benchmarks.f_stress --nu 0.25,0.3    (only these Poisson ratios)
 """
 
 import numpy as np
@@ -37,9 +38,12 @@ def main():
     if "--shipped" in sys.argv:
         return shipped()
     xs = np.logspace(-4, 3, 43)
+    nus = (0.25, 0.3, 0.45, 0.49, 0.5)
+    if "--nu" in sys.argv:
+        nus = tuple(float(v) for v in sys.argv[sys.argv.index("--nu") + 1].split(","))
     print("| nu | level | points reached | x reached | cutbacks | max Newton its at a point | failure |")
     print("|---|---:|---:|---:|---:|---:|---|")
-    for nu in (0.3, 0.45, 0.49, 0.5):
+    for nu in nus:
         for level in (0, 1):
             rows, failure = fem_path(xs, level, nu=nu)
             cutbacks = sum(r["cutbacks"] for r in rows)

@@ -24,7 +24,7 @@ from mpi4py import MPI
 
 from biofilm import validate
 from biofilm.errors import SolverError
-from continuum.fem.blister import Blister, check_nu, CELLS_PER_QUARTER, DEFAULT_LEVEL, DEFAULT_R_OUT
+from continuum.fem.blister import Blister, check_nu, CELLS_PER_QUARTER, DEFAULT_LEVEL, DEFAULT_R_OUT, NU_MIN
 from continuum.fem.table import ORDER
 from meshes.blister import cell_count, cells_along, check_size
 
@@ -136,7 +136,7 @@ def energy(x, nu=0.5, level=DEFAULT_LEVEL, save_fields=None, comm=MPI.COMM_WORLD
     x : float
         Dimensionless volume V / r_b^3, in [1e-4, 1e3].
     nu : float
-        Poisson ratio (0.5 or [0.3, 0.5)).
+        Poisson ratio (0.5 or [0.25, 0.5), :func:`continuum.fem.blister.check_nu`).
     level : int
         Refinement level, 1 ... :func:`max_level` (level - 1 and two other meshes are solved too,
         for the error bar).
@@ -219,8 +219,8 @@ def configure(parser):
 def run(args):
     """Run :func:`energy` from parsed arguments (every input checked before anything is solved)."""
     check_x(args.x, name="--x")
-    if validate.finite("--nu", args.nu) != 0.5 and not 0.3 <= args.nu < 0.5:  # check_nu's rule
-        raise ValueError(f"--nu must be 0.5 or lie in [0.3, 0.5), got {args.nu!r}")
+    if validate.finite("--nu", args.nu) != 0.5 and not NU_MIN <= args.nu < 0.5:  # check_nu's rule
+        raise ValueError(f"--nu must be 0.5 or lie in [{NU_MIN:g}, 0.5), got {args.nu!r}")
     check_nu(args.nu)
     check_level(args.level, name="--level")
     if args.save_fields is not None and os.path.exists(args.save_fields) \

@@ -35,7 +35,7 @@ from continuum.fem.mesh import load
 from continuum.fem.solvers import direct_solver
 from meshes.blister import blister_msh, AXIS, BONDED, DELAMINATED
 
-__all__ = ["State", "Blister", "cavity_volume", "check_nu"]
+__all__ = ["State", "Blister", "cavity_volume", "check_nu", "NU_MIN"]
 
 DEFAULT_LEVEL = 1
 DEFAULT_R_OUT = 50.0
@@ -72,7 +72,8 @@ class Blister:
     R_out : float
         Truncation radius of the gel in units of r_b; the far boundary is traction-free.
     nu : float
-        Poisson ratio; 0.5 (default) is exactly incompressible, otherwise in [0.3, 0.5).
+        Poisson ratio; 0.5 (default) is exactly incompressible, otherwise in [0.25, 0.5)
+        (:func:`check_nu`).
     degree : int
         Polynomial degree of the displacement; the pressure field is continuous of degree - 1.
     quadrature_degree : int
@@ -95,6 +96,11 @@ class Blister:
         of Taylor-Hood on fine meshes (it reaches x = 1000 at 32 cells a quarter) but converges from
         above, more slowly (docs/energy-function.md).
     comm : MPI communicator
+    loading : {"follower", "dead"}
+        "follower" (default): P is the pressure on the deformed face and V the volume of eq. (7)
+        (:func:`cavity_volume`). "dead": P is a vertical force per reference area of the face and V
+        its work conjugate, the linear volume int 2 pi R u_z dR (the load of the particle gel's
+        blister, :mod:`agents.blister`); the two agree as x -> 0.
     """
 
     max_newton_iterations = 12  # per volume step in solve_to, before a cutback
@@ -102,8 +108,9 @@ class Blister:
     def __init__(self, level=DEFAULT_LEVEL, R_out=DEFAULT_R_OUT, nu=0.5, degree=2,
                  quadrature_degree=4, cells_per_quarter=CELLS_PER_QUARTER, geometry_order=2,
                  pressure="continuous", comm=MPI.COMM_WORLD, xi_cells=None, bubble=False,
-                 factorization="lu"):
+                 factorization="lu", loading="follower"):
         self.xi_cells = xi_cells
+        self.loading = validate.choice("loading", loading, ("follower", "dead"))
         self.nu = check_nu(nu)
         self.level = validate.integer("level", level, minimum=0)
         self.R_out = validate.positive("R_out", R_out)
@@ -184,6 +191,8 @@ class Blister:
         Here the base outside the disc is clamped, so there is no interface energy, and the biofilm
         fills the space between the glass and the delaminated face.
         """
+        if self.loading == "dead":
+            return None, 2 * math.pi * R * u[1] * ds(DELAMINATED)
         return None, cavity_volume(u, R, ds(DELAMINATED))
 
     def _clamped_boundaries(self):
@@ -296,8 +305,12 @@ class Blister:
             # (checked after the update: one scalar assembly, where waiting for the next iteration
             # would cost a factorisation), unless the correction inverted an element (then the next
             # iteration backtracks it like any other step).
-            if energy_error <= etol and self._accept(V_target, vtol, volume_error,
-                                                     energy_error <= self.early_accept * etol):
+            # (With the dead load the volume is linear in u, so the first correction from an
+            # equilibrium, where G = 0 and the energy test is void, always meets it: at least one
+            # more iteration then measures the nonlinearity.)
+            first_of_dead = iteration == 0 and self.loading == "dead"
+            if energy_error <= etol and not first_of_dead and self._accept(
+                    V_target, vtol, volume_error, energy_error <= self.early_accept * etol):
                 self.V = V_target
                 self._tangent = (self.b.copy(), gb)
                 self._converged()
@@ -430,9 +443,14 @@ def cavity_volume(u, R, ds_face, weight=None):
     return (integrand if weight is None else weight * integrand) * ds_face
 
 
+#: Lowest Poisson ratio accepted: the particle gel's 1/4 (agents.gel), the lowest one measured
+#: (docs/energy-function.md, stress test). The mixed form itself needs only lambda > 0, i.e. nu > 0.
+NU_MIN = 0.25
+
+
 def check_nu(nu):
-    """The Poisson ratio must be 1/2 (incompressible) or lie in [0.3, 0.5)."""
+    """The Poisson ratio must be 1/2 (incompressible) or lie in [NU_MIN, 0.5) = [0.25, 0.5)."""
     v = validate.finite("nu", nu)
-    if v != 0.5 and not 0.3 <= v < 0.5:
-        raise ValueError(f"nu must be 0.5 or lie in [0.3, 0.5), got {nu!r}")
+    if v != 0.5 and not NU_MIN <= v < 0.5:
+        raise ValueError(f"nu must be 0.5 or lie in [{NU_MIN:g}, 0.5), got {nu!r}")
     return v

@@ -54,7 +54,7 @@ def neo_hookean_mixed(H, q, mu=1.0, inv_lambda=0.0):
     with H = F - I the displacement gradient. Stationarity in q gives q = lambda ln J and hence the compressible density
     mu/2 (I1 - 3 - 2 ln J) + lambda/2 (ln J)^2; with ``inv_lambda = 0`` it enforces ln J = 0 exactly
     (incompressible, nu = 1/2), where psi reduces to W = mu/2 (I1 - 3). One formulation thus covers
-    nu in [0.3, 1/2] without volumetric locking.
+    nu in [0.25, 1/2] (continuum.fem.blister.check_nu) without volumetric locking.
     """
     I1_minus_3, lnJ = invariants(H)
     return 0.5 * mu * (I1_minus_3 - 2 * lnJ) + q * lnJ - 0.5 * inv_lambda * q**2

@@ -139,9 +139,47 @@ def test_truncation_radius_is_negligible():
     assert abs(values[1] - values[0]) / values[1] < 5e-4  # measured 1.8e-4
 
 
+#: Stored finite-element slope at the particle gel's nu = 1/4, read by tests/agents/test_agents_blister.py.
+QUARTER = os.path.join(os.path.dirname(__file__), "..", "..", "data", "fe_blister_nu_quarter.json")
+
+
+def test_quarter_nu_slope_regenerates_the_stored_reference():
+    # the lowest accepted Poisson ratio, the lattice gel's 1/4: the small-x slope (p / mu) / x
+    # (1.0695 measured, below the 1.1248 of nu = 0.3) is the stored figure the agents' test compares
+    # with; the dead vertical load agrees with the follower pressure as x -> 0 (3e-4 apart at 1e-3),
+    # not at finite x (1.0316 against 1.1276 at x = 0.5, measured)
+    with open(QUARTER) as fh:
+        stored = json.load(fh)
+    slopes = {}
+    for loading in ("follower", "dead"):
+        problem = Blister(level=stored["level"], nu=stored["nu"], loading=loading)
+        state, _ = problem.solve_to(stored["x"])
+        slopes[loading, "small"] = state.p / stored["x"]
+        state, _ = problem.solve_to(0.5)
+        slopes[loading, "finite"] = state.p / 0.5
+        problem.destroy()
+    assert slopes["follower", "small"] == pytest.approx(stored["p_over_mu_per_x"], rel=2e-5)
+    assert slopes["dead", "small"] == pytest.approx(slopes["follower", "small"], rel=1e-3)
+    assert slopes["follower", "finite"] / slopes["dead", "finite"] - 1 > 0.05
+    # one step from the undeformed gel straight to x = 0.5 reaches the state of the path (without
+    # at least two Newton iterations it stopped at the linear solution, 3.6 % too stiff)
+    problem = Blister(level=stored["level"], nu=stored["nu"], loading="dead")
+    state, _ = problem.solve_to(0.5)
+    problem.destroy()
+    assert state.p / 0.5 == pytest.approx(slopes["dead", "finite"], rel=1e-4)  # 1.0e-5 measured
+    problem = Blister(level=1, nu=0.3)
+    state, _ = problem.solve_to(stored["x"])
+    problem.destroy()
+    assert state.p / stored["x"] > 1.02 * stored["p_over_mu_per_x"]
+
+
 def test_bad_input_raises_value_error():
     with pytest.raises(ValueError, match="nu must be 0.5 or lie in"):
         Blister(nu=0.2)
+    with pytest.raises(ValueError, match=r"nu must be 0.5 or lie in \[0.25, 0.5\)"):
+        Blister(nu=0.2499)
+    with pytest.raises(ValueError, match="loading must be one of"):
+        Blister(loading="point")
     with pytest.raises(ValueError, match="x must be > 0"):
         energy(-1.0)
 
