@@ -13,8 +13,9 @@ across divisions), :mod:`forces` (assembly of forces and moments), :mod:`mobilit
 :mod:`dynamics` (the overdamped right-hand side f(y)), :mod:`integrate` (the adaptive steppers:
 Runge-Kutta-Chebyshev, the default, and Heun-Euler), :mod:`threads` (Numba threads),
 :mod:`growth` (growth and division), :mod:`observables`, :mod:`io` (checkpoints, VTU, CSV),
-:mod:`plotting`, :mod:`simulation` (run loop) and :mod:`continuum_map` (the parameters as the
-continuum model's M, H, mu, nu, sigma_max / mu); the command line is ``biofilm agents``
+:mod:`plotting`, :mod:`simulation` (run loop), :mod:`continuum_map` (the parameters as the
+continuum model's M, H, mu, nu, sigma_max / mu) and :mod:`blister` (the cell-free gel blister: the
+particle gel inflated by a pressure over the defect); the command line is ``biofilm agents``
 (:mod:`biofilm.cli.agents`).
 """
 
