@@ -1,0 +1,176 @@
+"""The particle gel's blister against the finite-element blister at the lattice's nu = 1/4.
+
+Cell-free scene of :mod:`agents.blister`: the defect radius r_i = 5 um is resolved by r_i / a lattice
+spacings (a = r_i / ratio, bond stiffness k_b = 2 Gamma a^2 / u_c^2 of the agents' defaults, E =
+3750 Pa, mu = E / 2.5). The finite-element reference is :class:`continuum.fem.blister.Blister` at
+nu = 1/4 (level 2, R_out = 50 r_i, traction-free far boundary), with the follower pressure of eq. (7)
+and with the dead vertical load of the lattice (``loading="dead"``).
+
+The lattice box is held fixed at a half-width and height of b r_i. Its stiffening decays as b^-3
+(``--part boxes`` measures it), so every lattice figure is extrapolated to b -> infinity from
+b = 3 and 4: X_inf = (4^3 X_4 - 3^3 X_3) / (4^3 - 3^3).
+
+Parts (``--part``, default ``linear,finite``):
+
+* ``linear``: the small-strain slope s = (p / mu) / (V / r_i^3) at p = 1e-3 mu, by r_i / a and lumping
+  of the load (``disc``: by area inside the disc; ``sites``: p a^2 per unbonded site);
+* ``finite``: the same secant at p = 0.47 mu (where the lattice reaches V = 0.44-0.51 r_i^3), reached
+  in four load steps, against the finite-element secant at the lattice's volume, both loadings
+  (``disc`` lumping only);
+* ``boxes``: the slope against b at r_i / a = 2 and 4;
+* ``material``: the finite-strain law of the lattice against the compressible neo-Hookean of the
+  finite elements at nu = 1/4: secant Young's modulus (first Piola stress over strain) under uniaxial
+  stress, the lattice from :func:`agents.gel.measure_youngs_modulus` (6^3 nodes).
+
+Each lattice row is run with the agents' bond (k_b = 2 Gamma a^2 / u_c^2) and with one 1000 times
+stiffer ("clamped", the finite element's bonded face), and with the ``sites`` lumping.
+
+    .venv/bin/python -m benchmarks.agents_gel_blister [--part linear,finite,boxes,material]
+        [--ratios 1.25,2,4,8,12] [--finite-ratios 1.25,2,4,8]
+"""
+
+import argparse
+import math
+import time
+
+from agents import AgentParams
+from agents.blister import GelBlister
+from agents.forces import bond_stiffness
+from agents.gel import measure_youngs_modulus
+from continuum.fem.blister import Blister
+
+R_I = 5.0
+E = 3750.0
+MU = E / 2.5
+NU = 0.25
+P_SMALL = 1.0e-3  # p / mu of the linear part
+P_FINITE = 0.47  # p / mu of the finite-strain part: the lattice reaches x = 0.44-0.51 there
+BOXES = (3.0, 4.0)
+
+
+def box_extrapolate(values, boxes=BOXES):
+    """X(b) = X_inf + C b^-3 through two boxes."""
+    (b1, b2), (x1, x2) = boxes, values
+    return (b2 ** 3 * x2 - b1 ** 3 * x1) / (b2 ** 3 - b1 ** 3)
+
+
+#: (label, load lumping, bond stiffness factor): the agents' bond, and one 1000 times stiffer (the
+#: finite element's clamp)
+VARIANTS = (("disc", "disc", 1.0), ("disc, clamped", "disc", 1000.0), ("sites", "sites", 1.0))
+
+
+def lattice_x(ratio, p_over_mu, box, load="disc", steps=1, bond_factor=1.0):
+    """V / r_i^3 of the lattice scene at p = p_over_mu mu (reached in ``steps`` equal load steps)."""
+    k_bond = bond_factor * bond_stiffness(AgentParams(gel_spacing=R_I / ratio))
+    scene = GelBlister(r_i=R_I, spacing=R_I / ratio, E=E, box_width=box, box_height=box, load=load,
+                       k_bond=k_bond)
+    for s in range(1, steps + 1):
+        state = scene.relax(p_over_mu * MU * s / steps)
+        if not state.converged:
+            raise RuntimeError(f"lattice not relaxed: ratio {ratio}, box {box}, {state}")
+    return state.V / R_I ** 3, scene.n
+
+
+def fe_pressure(x, loading):
+    """p / mu of the finite-element blister at V / r_i^3 = x."""
+    problem = Blister(level=2, nu=NU, loading=loading)
+    # steps of at most 10 % in V beyond 0.1 (with the default 2x steps the dead load inverts an
+    # element near the crack tip on the way to x = 0.6)
+    state, _ = problem.solve_to(min(x, 0.1))
+    state, _ = problem.solve_to(x, max_step_ratio=1.1)
+    problem.destroy()
+    return state.p
+
+
+def part_linear(ratios):
+    fe = {loading: fe_pressure(P_SMALL, loading) / P_SMALL for loading in ("follower", "dead")}
+    print(f"FE slope (p/mu)/(V/r_i^3) at x = {P_SMALL:g}, nu = 1/4: follower {fe['follower']:.5f}, "
+          f"dead {fe['dead']:.5f}\n")
+    print("| r_i / a | load | particles (b = 3 / 4) | slope b = 3 | slope b = 4 | slope b -> inf "
+          "| lattice / FE - 1 | wall s |")
+    print("|---:|---|---:|---:|---:|---:|---:|---:|")
+    for ratio in ratios:
+        for label, load, bond in VARIANTS:
+            t = time.perf_counter()
+            xs, ns = zip(*(lattice_x(ratio, P_SMALL, b, load, bond_factor=bond) for b in BOXES))
+            slopes = [P_SMALL / x for x in xs]
+            s_inf = box_extrapolate(slopes)
+            print(f"| {ratio:g} | {label} | {ns[0]} / {ns[1]} | {slopes[0]:.5f} | {slopes[1]:.5f} | "
+                  f"{s_inf:.5f} | {s_inf / fe['follower'] - 1:+.2%} | {time.perf_counter() - t:.0f} |",
+                  flush=True)
+
+
+def part_finite(ratios):
+    print(f"\nFinite strain: p = {P_FINITE} mu\n")
+    print("| r_i / a | load | x = V / r_i^3 (b -> inf) | lattice secant | FE follower secant at x "
+          "| lattice / FE - 1 | FE dead secant at x | lattice / FE dead - 1 | wall s |")
+    print("|---:|---|---:|---:|---:|---:|---:|---:|---:|")
+    for ratio in ratios:
+        for label, load, bond in VARIANTS[:2]:
+            t = time.perf_counter()
+            x = box_extrapolate([lattice_x(ratio, P_FINITE, b, load, steps=4, bond_factor=bond)[0]
+                                 for b in BOXES])
+            secant = P_FINITE / x
+            follower, dead = (fe_pressure(x, loading) / x for loading in ("follower", "dead"))
+            print(f"| {ratio:g} | {label} | {x:.4f} | {secant:.4f} | {follower:.4f} | "
+                  f"{secant / follower - 1:+.2%} | {dead:.4f} | {secant / dead - 1:+.2%} | "
+                  f"{time.perf_counter() - t:.0f} |", flush=True)
+
+
+def part_boxes():
+    print("\nBox: slope at p = 1e-3 mu against the box half-width and height b r_i (load disc)\n")
+    print("| r_i / a | b | particles | slope | from b^-3 through the previous box: slope b -> inf |")
+    print("|---:|---:|---:|---:|---:|")
+    for ratio, boxes in ((2.0, (2, 3, 4, 6, 8, 12, 16)), (4.0, (2, 3, 4, 6, 8, 12))):
+        previous = None
+        for b in boxes:
+            x, n = lattice_x(ratio, P_SMALL, float(b))
+            slope = P_SMALL / x
+            inf = box_extrapolate((previous[1], slope), (previous[0], b)) if previous else float("nan")
+            print(f"| {ratio:g} | {b} | {n} | {slope:.5f} | {inf:.5f} |", flush=True)
+            previous = (b, slope)
+
+
+def neo_hookean_secant(strain):
+    """Secant E of the compressible neo-Hookean (mu = 1, lambda = 1: nu = 1/4) in uniaxial stress,
+    psi = (I1 - 3 - 2 ln J) / 2 + (ln J)^2 / 2, in units of E = 5/2."""
+    from scipy.optimize import brentq
+
+    stretch = 1.0 + strain
+
+    def lateral_stress(l2):
+        return l2 - 1.0 / l2 + math.log(stretch * l2 * l2) / l2
+
+    l2 = brentq(lateral_stress, 0.2, 2.0)
+    axial = stretch - 1.0 / stretch + math.log(stretch * l2 * l2) / stretch
+    return axial / strain / 2.5
+
+
+def part_material():
+    print("\nSecant Young's modulus in uniaxial stress, in units of the small-strain E\n")
+    print("| strain | lattice | neo-Hookean, nu = 1/4 |")
+    print("|---:|---:|---:|")
+    for strain in (1e-3, 0.1, 0.2, 0.3, -0.1, -0.2, -0.3):
+        lattice = measure_youngs_modulus(E, 4.0, n=6, strain=strain)[0] / E
+        print(f"| {strain:+g} | {lattice:.4f} | {neo_hookean_secant(strain):.4f} |", flush=True)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--part", default="linear,finite")
+    parser.add_argument("--ratios", default="1.25,2,4,8,12")
+    parser.add_argument("--finite-ratios", default="1.25,2,4,8")
+    args = parser.parse_args(argv)
+    parts = args.part.split(",")
+    if "linear" in parts:
+        part_linear([float(r) for r in args.ratios.split(",")])
+    if "finite" in parts:
+        part_finite([float(r) for r in args.finite_ratios.split(",")])
+    if "boxes" in parts:
+        part_boxes()
+    if "material" in parts:
+        part_material()
+
+
+if __name__ == "__main__":
+    main()
