@@ -421,7 +421,8 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
     by the ``truncation_cells`` mesh's difference between ``quarters`` and ``max(truncation)`` quarters
     (solved at every quarter in between; err_trunc is the geometric remainder beyond the largest, see
     :func:`_truncation`); err_incomp is p |dV_gel| of the finest mesh
-    (:func:`incompressibility_measure`). err_f is their root sum of squares.
+    (:func:`incompressibility_measure`); at nu < 1/2 the gel is compressible, err_incomp is 0 and
+    the windows of :func:`extrapolate` are not used. err_f is their root sum of squares.
 
     ``run_paths``, if given, is a function that computes a list of :func:`path_points` (each by
     :func:`run_path`, in any order and on any engine) and returns their results; then ``comm`` is not
@@ -481,7 +482,10 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
             break  # more than one mesh or the finest missing: no extrapolated FEM value from here on
         row = {"x": float(x), "source": "fem"}
         finest = by_x[(have[-1], quarters)][x]
-        windows = abs(finest["iso_gap"]) > ISO_GAP_LIMIT * abs(finest["f"])
+        # iso_gap and dV_gel measure J != 1: a defect of the incompressible gel, the physics of a
+        # compressible one (nu < 1/2), where neither is an error
+        incompressible = nu == 0.5
+        windows = incompressible and abs(finest["iso_gap"]) > ISO_GAP_LIMIT * abs(finest["f"])
         for q in QUANTITIES:
             row[q], row["spread_" + q] = extrapolate(have, [by_x[(n, quarters)][x][q] for n in have],
                                                      windows)
@@ -494,7 +498,7 @@ def build_extrapolated_table(xs, cells=CELLS, quarters=QUARTERS, truncation=TRUN
         row["iso_gap"] = finest["iso_gap"]
         row["dV_gel"] = finest["dV_gel"]
         # energy of the finest mesh's gel-volume defect: a bound for what of it the extrapolation leaves
-        row["err_incomp"] = abs(finest["p"] * finest["dV_gel"])
+        row["err_incomp"] = abs(finest["p"] * finest["dV_gel"]) if incompressible else 0.0
         row["err_f"] = math.sqrt(row["err_disc"]**2 + row["err_trunc"]**2 + row["err_incomp"]**2)
         for q in ("p", "F", "h"):
             row["err_" + q] = row["spread_" + q] + row["trunc_" + q]
@@ -619,8 +623,10 @@ def extrapolated_header(summary, nu, command):
         + (f"; x <= {summary['near_x_max']:g} from {','.join(map(str, summary['near_cells']))} cells"
            if summary.get("near_cells") else ""),
         "err_disc = spread of the extrapolation models; err_trunc = remainder of the truncation "
-        "correction; err_incomp = p |int (J - 1) dV| of the finest mesh; err_f = their root sum of "
-        "squares; f_mesh = f on the finest mesh",
+        "correction; "
+        + ("err_incomp = p |int (J - 1) dV| of the finest mesh" if nu == 0.5 else
+           "err_incomp = 0 (a compressible gel: J != 1 is its physics, not an error)")
+        + "; err_f = their root sum of squares; f_mesh = f on the finest mesh",
     ]
     asym = summary.get("asymptotics")
     if asym:
