@@ -9,18 +9,23 @@ Supplementary Notes 2, eq. (7): U_e = mu r_b^3 f(V / r_b^3). The growth model eq
 * ``dF(x)`` -- F'(x), the Jacobian the implicit integrators use.
 
 The values come from a finite-element table (``continuum/data/f_table.csv``, columns
-``x,f,p,F,h,err_f,source``, ``#`` comment lines on top). Between table points each quantity q is
+``x,f,p,F,h,err_f,source``, ``#`` comment lines on top). Two tables are shipped, one per Poisson ratio
+of the gel (:data:`SHIPPED_TABLES`, ``load_default(nu=...)``): the incompressible gel (nu = 1/2, the
+default) and the particle gel of the agents (nu = 1/4, ``continuum/data/f_table_nu0.25.csv``). Between table points each quantity q is
 interpolated with scipy's ``PchipInterpolator`` on (ln x, ln q): monotone data stay monotone and
 power laws are reproduced exactly.
 
 Outside the table:
 
-* ``x < x_min``: the exact linear-elastic limit, f -> 3/4 x^2, p -> 3/2 x, F -> 3/4 x^2,
-  h -> 3 x / (2 pi), multiplied by (1 + c_q x) with c_q chosen per quantity so that q is continuous
-  at x_min; the correction vanishes as x -> 0. Source: an incompressible gel bonded to a rigid
-  substrate has Dundurs parameter beta = 0, so it deforms like one half of a pressurised
-  penny-shaped crack (Sneddon, Proc. R. Soc. A 187, 229 (1946)): u_z = (p r_b / (pi mu))
-  (1 - r^2/r_b^2)^(1/2), V = 2 p r_b^3 / (3 mu), U_e = p V / 2.
+* ``x < x_min``: the linear-elastic limit q -> A_q x^n_q (n = 2 for f and F, 1 for p and h),
+  multiplied by (1 + c_q x). For the incompressible gel (a table whose header says nu = 0.5, or
+  says no nu) A_q is exact, f -> 3/4 x^2, p -> 3/2 x, F -> 3/4 x^2, h -> 3 x / (2 pi), and c_q makes
+  q continuous at x_min. Source: an incompressible gel bonded to a rigid substrate has Dundurs
+  parameter beta = 0, so it deforms like one half of a pressurised penny-shaped crack (Sneddon,
+  Proc. R. Soc. A 187, 229 (1946)): u_z = (p r_b / (pi mu)) (1 - r^2/r_b^2)^(1/2),
+  V = 2 p r_b^3 / (3 mu), U_e = p V / 2. For a compressible gel (nu < 1/2: beta != 0, no closed
+  form) A_q and c_q are the line q / x^n = A_q (1 + c_q x) through the table's first two rows, so q
+  is continuous at x_min there too; the correction vanishes as x -> 0 in both cases.
 * ``x > x_max``: if the table's header carries the fitted large-x asymptote
   (``# asymptote f = p_inf x - 2 c x^(1/2) + d: p_inf=... c=... d=...``, written by ``biofilm
   f-table``), f = p_inf x - 2 c x^(1/2) + d + k x + e, p = p_inf - c x^(-1/2) + k,
@@ -51,10 +56,14 @@ from scipy.optimize import brentq
 
 from biofilm.validate import RangeWarning
 
-__all__ = ["small_x_asymptote", "EnergyFunction", "F_dF_kernel", "parse_asymptote", "load_default"]
+__all__ = ["small_x_asymptote", "EnergyFunction", "F_dF_kernel", "parse_asymptote", "parse_nu",
+           "SHIPPED_TABLES", "load_default"]
 
 #: The shipped FEM table (written by the f-table command, never by this module).
 DEFAULT_TABLE = Path(__file__).resolve().parent.parent / "data" / "f_table.csv"
+#: The shipped tables by the gel's Poisson ratio (each made by ``biofilm f-table``, the command in its
+#: header): 1/2 the incompressible gel, 1/4 the agents' particle gel (docs/energy-function.md).
+SHIPPED_TABLES = {0.5: DEFAULT_TABLE, 0.25: DEFAULT_TABLE.with_name("f_table_nu0.25.csv")}
 
 #: Environment variable naming another table to use instead of the shipped one.
 TABLE_ENV = "BIOFILM_F_TABLE"
@@ -112,15 +121,18 @@ def F_dF_kernel(x, breaks, coef, c_small, tail):
         x = V / r_b^3 > 0.
     breaks, coef : ndarray
         PCHIP breakpoints in ln x and coefficients (4, n-1) of ln F(ln x) (scipy's PPoly layout).
-    c_small : float
-        Small-x correction: F = 3/4 x^2 (1 + c_small x) below the table.
+    c_small : ndarray, shape (2,)
+        Small-x form [A, c]: F = A x^2 (1 + c x) below the table (A = 3/4 for the incompressible
+        gel).
     tail : ndarray, shape (3,)
         Beyond the table: ``[TAIL_ASYMPTOTE, c, d + e]`` for F = c x^(1/2) - (d + e), or
         ``[TAIL_POWER_LAW, a, b]`` for F = a x^b (see the module docstring).
     """
     lx = math.log(x)
     if lx < breaks[0]:
-        return 0.75 * x * x * (1.0 + c_small * x), 1.5 * x + 2.25 * c_small * x * x
+        A, c = c_small[0], c_small[1]
+        # 2 A and 3 A are 1.5 and 2.25 exactly for A = 3/4: the incompressible values bit for bit
+        return A * x * x * (1.0 + c * x), (2.0 * A) * x + (3.0 * A) * c * x * x
     if lx > breaks[-1]:
         if tail[0] == TAIL_ASYMPTOTE:
             s = math.sqrt(x)
@@ -155,9 +167,14 @@ class EnergyFunction:
         The ``#`` header lines of the table (the command that made it).
     b_tail : float
         Fitted large-x exponent of F (the seed predicts 1/2).
+    nu : float
+        The gel's Poisson ratio (0.5 unless given or named in the header, :func:`parse_nu`).
+    small_x : dict
+        {q: (A_q, n_q, c_q)}: q = A_q x^n_q (1 + c_q x) below x_min (module docstring).
     """
 
-    def __init__(self, x, f, p, F, h, err_f=None, *, source="arrays", comments=(), asymptote=None):
+    def __init__(self, x, f, p, F, h, err_f=None, *, source="arrays", comments=(), asymptote=None,
+                 nu=0.5):
         # Contiguous copies: numpy's log on a strided column (a CSV's data.T row) took the SIMD or
         # the scalar loop depending on where its buffer landed, so two processes reading the same
         # table got interpolants 1 ulp apart (seen as serial vs mpirun regime maps differing).
@@ -178,11 +195,19 @@ class EnergyFunction:
         # ln q(ln x) for each quantity, monotone piecewise cubic (scipy PCHIP).
         self._ln = {k: PchipInterpolator(lx, np.log(v), extrapolate=False) for k, v in cols.items()}
         self._dlnF = self._ln["F"].derivative()
-        # Small-x matching coefficients c_q: q = A x^n (1 + c_q x) continuous at x_min.
-        self._c_small = {
-            k: (float(v[0]) / float(small_x_asymptote(k, x[0])) - 1.0) / self.x_min
-            for k, v in cols.items()
-        }
+        self.nu = float(nu)
+        if not 0.0 < self.nu <= 0.5:
+            raise ValueError(f"energy table nu must lie in (0, 0.5], got {nu!r}")
+        # Small-x form q = A x^n (1 + c_q x), continuous at x_min: A exact (Sneddon) for nu = 1/2,
+        # else the line q / x^n through the first two rows.
+        self.small_x = {}
+        for k, v in cols.items():
+            A, n = _SMALL_X[k]
+            y0 = float(v[0]) / self.x_min**n
+            if self.nu != 0.5:
+                y1 = float(v[1]) / float(x[1])**n
+                A = y0 - (y1 - y0) / (float(x[1]) - self.x_min) * self.x_min
+            self.small_x[k] = (A, n, (float(v[0]) / (A * self.x_min**n) - 1.0) / self.x_min)
         # Large-x power laws, continuous at x_max.
         n = min(TAIL_POINTS, x.size)
         self.b_tail = _fit_power_law(x[-n:], cols["F"][-n:])
@@ -212,7 +237,8 @@ class EnergyFunction:
             tail = (TAIL_POWER_LAW, self.a_tail, self.b_tail)
         pp = self._ln["F"]
         self._kernel = (np.ascontiguousarray(pp.x, dtype=float),
-                        np.ascontiguousarray(pp.c, dtype=float), float(self._c_small["F"]),
+                        np.ascontiguousarray(pp.c, dtype=float),
+                        np.array([self.small_x["F"][0], self.small_x["F"][2]], dtype=float),
                         np.array(tail, dtype=float))
 
     # ----------------------------------------------------------------- constructors
@@ -272,8 +298,10 @@ class EnergyFunction:
             raise ValueError(f"{path.name}: no data rows")
         data = np.array(rows)
         cols = dict(zip(wanted, data.T))
+        nu = parse_nu(comments)
         return cls(cols["x"], cols["f"], cols["p"], cols["F"], cols["h"], cols.get("err_f"),
-                   source=str(path), comments=comments, asymptote=parse_asymptote(comments))
+                   source=str(path), comments=comments, asymptote=parse_asymptote(comments),
+                   nu=0.5 if nu is None else nu)
 
     # ----------------------------------------------------------------- evaluation
     def _eval(self, name, x):
@@ -285,7 +313,8 @@ class EnergyFunction:
         if mid.any():
             out[mid] = np.exp(self._ln[name](np.log(x[mid])))
         if lo.any():
-            out[lo] = small_x_asymptote(name, x[lo]) * (1.0 + self._c_small[name] * x[lo])
+            A, n, c = self.small_x[name]
+            out[lo] = A * x[lo] ** n * (1.0 + c * x[lo])
         if hi.any():
             out[hi] = self._tail(name, x[hi])
         return out.item() if scalar else out
@@ -339,8 +368,8 @@ class EnergyFunction:
             lx = np.log(x[mid])
             out[mid] = np.exp(self._ln["F"](lx)) / x[mid] * self._dlnF(lx)
         if lo.any():
-            c = self._c_small["F"]
-            out[lo] = 1.5 * x[lo] + 2.25 * c * x[lo] ** 2
+            A, _, c = self.small_x["F"]
+            out[lo] = (2.0 * A) * x[lo] + (3.0 * A) * c * x[lo] ** 2
         if hi.any():
             if self.asymptote is not None:
                 out[hi] = 0.5 * self.asymptote["c"] / np.sqrt(x[hi])
@@ -382,7 +411,7 @@ class EnergyFunction:
             def g(lx):
                 return math.log(self.F_dF_scalar(math.exp(lx))[0]) - lt
 
-            # bracket below x_max: F >= 3/4 x^2 (1 + c x) decreases to 0 as x -> 0
+            # bracket below x_max: F = A x^2 (1 + c x) decreases to 0 as x -> 0
             lo = self._lx_min
             while g(lo) > 0.0:
                 lo -= 2.0 * (self._lx_max - self._lx_min) + 1.0
@@ -404,7 +433,7 @@ class EnergyFunction:
         -------
         tuple
             (breaks, coef, c_small, tail): PCHIP breakpoints in ln x, the coefficients (4, n-1) of
-            ln F(ln x) in scipy's PPoly layout, the small-x correction c_F and the large-x form
+            ln F(ln x) in scipy's PPoly layout, the small-x form [A_F, c_F] and the large-x form
             (``[TAIL_ASYMPTOTE, c, d + e]`` or ``[TAIL_POWER_LAW, a, b]``).
         """
         return self._kernel
@@ -444,6 +473,18 @@ def parse_asymptote(comments):
     return None
 
 
+def parse_nu(comments):
+    """The Poisson ratio named on a table's first header line (``... nu = 0.25``), or None."""
+    for line in comments[:1]:
+        m = re.search(r"\bnu = ([0-9.eE+-]+)", line)
+        if m:
+            try:
+                return float(m.group(1).rstrip("."))
+            except ValueError:
+                raise ValueError(f"unparsable nu on the header line: {line!r}") from None
+    return None
+
+
 def _as_positive(x):
     arr = np.asarray(x, dtype=float)
     scalar = arr.ndim == 0
@@ -477,20 +518,42 @@ def _load_cached(path, mtime):
     return EnergyFunction.from_csv(path)
 
 
-def load_default(path=None):
-    """The shipped FEM table ``continuum/data/f_table.csv`` as an :class:`EnergyFunction`.
+def load_default(path=None, nu=None):
+    """A shipped FEM table as an :class:`EnergyFunction`: by default the incompressible gel's
+    ``continuum/data/f_table.csv``; ``nu=0.25`` the particle gel's ``f_table_nu0.25.csv``
+    (:data:`SHIPPED_TABLES`).
 
-    The environment variable ``BIOFILM_F_TABLE`` (a path) overrides the shipped table, e.g. to
-    compare a refined FEM table without replacing the shipped one. Cached per (path, modification time), so a table rewritten during a session is re-read.
+    The environment variable ``BIOFILM_F_TABLE`` (a path) overrides the incompressible table, e.g. to
+    compare a refined FEM table without replacing the shipped one; ``path`` overrides either. Cached
+    per (path, modification time), so a table rewritten during a session is re-read.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        A table to read instead of a shipped one; with ``nu`` its header must name the same nu.
+    nu : float, optional
+        The gel's Poisson ratio: one of the keys of :data:`SHIPPED_TABLES` (default 0.5).
 
     Raises
     ------
     ValueError
-        If the table is missing or malformed (one line naming the problem).
+        If no table is shipped for ``nu``, the table's header names another nu, or the table is
+        missing or malformed (one line naming the problem).
     """
+    if nu is not None:
+        if isinstance(nu, bool) or not isinstance(nu, (int, float, np.floating)) or not math.isfinite(nu):
+            raise ValueError(f"nu must be a finite number, got {nu!r}")
+        if path is None and float(nu) not in SHIPPED_TABLES:
+            shipped = ", ".join(f"{v:g}" for v in SHIPPED_TABLES)
+            raise ValueError(f"no f(x) table is shipped for nu = {nu!r} (shipped: {shipped}; "
+                             f"`biofilm f-table --nu NU --out FILE` makes one, read with path=FILE)")
+    want = 0.5 if nu is None else float(nu)
     if path is None:
-        path = os.environ.get(TABLE_ENV) or DEFAULT_TABLE
+        path = (os.environ.get(TABLE_ENV) or DEFAULT_TABLE) if want == 0.5 else SHIPPED_TABLES[want]
     path = Path(path).resolve()
     if not path.is_file():
         raise ValueError(f"energy table not found: {path} (it is made by `biofilm f-table`)")
-    return _load_cached(str(path), path.stat().st_mtime_ns)
+    ef = _load_cached(str(path), path.stat().st_mtime_ns)
+    if nu is not None and ef.nu != want:
+        raise ValueError(f"energy table {path.name} is for nu = {ef.nu:g}, asked for nu = {nu!r}")
+    return ef

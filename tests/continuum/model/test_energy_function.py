@@ -233,3 +233,49 @@ def test_fem_table_carries_the_large_x_asymptote(fem):
     xs = np.geomspace(1e3, 1e6, 10)
     assert np.all(np.diff(fem.p(xs)) > 0) and np.all(fem.p(xs) < a["p_inf"] + abs(a["k"]))
     assert 0.45 < fem.b_tail < 0.55
+
+
+# ----------------------------------------------------------------------------- tables by nu
+def test_load_default_by_nu_reads_the_table_of_that_nu():
+    from continuum.model.energy_function import SHIPPED_TABLES
+
+    assert sorted(SHIPPED_TABLES) == [0.25, 0.5]
+    quarter = load_default(nu=0.25)
+    assert quarter.nu == 0.25 and quarter.source == str(SHIPPED_TABLES[0.25])
+    assert load_default(nu=0.5) is load_default()
+    assert load_default().nu == 0.5
+    # the header names the command that made the table and the asymptote the tail uses
+    assert any(c.startswith("# made by: biofilm f-table --nu 0.25 ") for c in quarter.comments)
+    assert quarter.asymptote is not None
+
+
+@pytest.mark.parametrize("nu, words", [(0.3, "no f\\(x\\) table is shipped for nu = 0.3"),
+                                       (0.49, "shipped: 0.5, 0.25"), (float("nan"), "finite"),
+                                       ("0.25", "finite number"), (True, "finite number")])
+def test_load_default_rejects_a_nu_without_a_shipped_table(nu, words):
+    with pytest.raises(ValueError, match=words):
+        load_default(nu=nu)
+
+
+def test_load_default_rejects_a_table_of_another_nu():
+    with pytest.raises(ValueError, match="is for nu = 0.5, asked for nu = 0.25"):
+        load_default(DEFAULT_TABLE, nu=0.25)
+
+
+def test_compressible_table_extends_below_x_min_from_its_own_rows():
+    # below the table, q = A x^n (1 + c x) with A from the first two rows (no closed form at
+    # nu = 1/4): continuous at x_min, quadratic f and F, and the compiled evaluator agrees
+    ef = load_default(nu=0.25)
+    x0 = ef.x_min
+    for q in ("f", "p", "F", "h"):
+        below = getattr(ef, q)(x0 * (1 - 1e-12))
+        assert below == pytest.approx(ef.table[q][0], rel=1e-10)
+    A = ef.small_x["f"][0]
+    assert ef.small_x["F"][0] == pytest.approx(A, rel=1e-4)  # F = x f' - f = f for f = A x^2
+    assert ef.small_x["p"][0] == pytest.approx(2 * A, rel=1e-4)
+    assert ef.f(1e-7) / 1e-14 == pytest.approx(A, rel=1e-6)
+    F, dF = ef.F_dF_scalar(1e-6)
+    assert F == pytest.approx(ef.F(1e-6), rel=1e-14) and dF == pytest.approx(ef.dF(1e-6), rel=1e-14)
+    assert dF == pytest.approx(2 * F / 1e-6, rel=1e-3)
+    # the incompressible table keeps Sneddon's exact 3/4
+    assert load_default().small_x["f"][0] == 0.75
