@@ -4,19 +4,15 @@
 
 For each gel the agent model (:mod:`agents`) grows a colony from one cell to ``2**G`` cells under the
 particle gel; its time series gives the basal radius r_b, the contact angle theta and the biofilm
-volume V (sum of the cell volumes). The agent parameters are mapped onto the dimensionless groups
-of the growth model eq. (14) (:mod:`continuum.model.parameters`):
-
-* gel stiffness -> mu: the particle gel is an isotropic lattice with Poisson's ratio 1/4, so
-  ``mu = E / (2 (1 + 1/4)) = E / 2.5`` (docs/agents.md, "Gel particles");
-* gel-glass adhesion -> Gamma: the agents' ``Gamma`` (pN/um) is the same energy per area, 1 pN/um =
-  1e-6 N/m; the initial defect r_i is the same (the bottom layer is unbonded inside r < r_i);
-* eta_ABS -> eta: the agents' basal friction per contact area (pN h/um^3, 1 Pa s/m = 1/3.6e9 of it);
-* g: the agents' mean volume growth rate.
-
-Hence ``H = eta g r_i^2 / (4 Gamma)`` and ``M = 3 mu r_i / (2 pi Gamma)``, and the continuum model is
-integrated to the agents' final volume (in units of r_i^3) with the shipped energy-function table.
-The soft gel is 0.5 % agarose and the stiff one 2 % (mu from the agarose law), with E = 2.5 mu.
+volume V (sum of the cell volumes). The agent parameters are mapped onto the continuum model's by
+the package's one mapping, :func:`agents.continuum_map.continuum_of`: mu = E / (2 (1 + nu)) with the
+particle gel's nu = 1/4, ``M = 3 mu r_i / (2 pi Gamma)`` and ``H = eta g r_i^2 / (4 Gamma)`` of
+eq. (14). The continuum reference is eq. (14) integrated to the agents' final volume (in units of
+r_i^3) on the energy-function table of the gel's own Poisson ratio,
+``continuum.model.energy_function.load_default(nu=1/4)`` (``continuum/data/f_table_nu0.25.csv``);
+the same trajectory on the incompressible table is in the JSON as ``continuum_incompressible``, for
+how much the gel's nu moves the reference. The soft gel is 0.5 % agarose and the stiff one 2 % (mu
+from the agarose law), with E = 2 (1 + 1/4) mu = 2.5 mu.
 
 Outputs in ``--out-dir`` (default ``out/studies/agents_vs_continuum``): ``agents_vs_continuum.png`` (r_b(V) and theta(V), both gels, both models),
 ``agents_vs_continuum.csv`` (every compared point) and ``agents_vs_continuum.json`` (mapping,
@@ -34,46 +30,26 @@ import time
 
 import numpy as np
 
-from agents.params import N_PER_M, PA_S_PER_M, AgentParams
+from agents.continuum_map import LATTICE_POISSON_RATIO, continuum_of
+from agents.params import AgentParams
 from agents.simulation import Simulation
 from agents.threads import set_threads
 from biofilm.files import save_figure, write_csv_atomic, write_json_atomic
 from biofilm.sweep import study_results, threads_per_task
 from continuum.model import growth
 from continuum.model.energy_function import load_default
-from continuum.model.parameters import agarose_modulus, friction_number, modulus_number
+from continuum.model.parameters import agarose_modulus
 from studies import option_parser
 
-HOUR = 3600.0
-UM = 1.0e-6
-#: Poisson's ratio of the particle gel (central-force simple-cubic lattice, docs/agents.md).
-LATTICE_POISSON = 0.25
 #: The two gels compared (agarose percent); mu from the agarose law of the seed.
 GELS = {"soft": 0.5, "stiff": 2.0}
 QUICK_GENERATIONS = 3
 
 
 def gel_youngs_modulus(mu):
-    """Young's modulus (Pa) of the particle gel with shear modulus ``mu``: E = 2 (1 + nu) mu."""
-    return 2.0 * (1.0 + LATTICE_POISSON) * mu
-
-
-def dimensionless_groups(params):
-    """H, M and the SI values behind them for :class:`agents.params.AgentParams` ``params``.
-
-    Returns
-    -------
-    dict
-        ``H``, ``M``, ``mu_Pa``, ``eta_Pa_s_per_m``, ``g_per_s``, ``r_i_m``, ``Gamma_N_per_m``.
-    """
-    mu = params.gel_E / (2.0 * (1.0 + LATTICE_POISSON))
-    eta = params.eta / PA_S_PER_M
-    g = params.growth_rate / HOUR
-    r_i = params.r_i * UM
-    Gamma = params.Gamma / N_PER_M
-    return {"H": friction_number(eta, g, r_i, Gamma), "M": modulus_number(mu, r_i, Gamma),
-            "mu_Pa": mu, "eta_Pa_s_per_m": eta, "g_per_s": g, "r_i_m": r_i,
-            "Gamma_N_per_m": Gamma}
+    """Young's modulus (Pa) of the particle gel with shear modulus ``mu``: E = 2 (1 + nu) mu at the
+    lattice's nu (:data:`agents.continuum_map.LATTICE_POISSON_RATIO`)."""
+    return 2.0 * (1.0 + LATTICE_POISSON_RATIO) * mu
 
 
 def run_agents(params, generations, seed, out=None):
@@ -117,7 +93,6 @@ def _array(values):
 
 def compare(generations, seed, out, progress=print):
     """Run both gels through both models; write the figure, CSV and JSON; return the result dict."""
-    ef = load_default()
     result = {"generations": generations, "seed": seed, "gels": {}}
     series = {}
     # the two colonies are the points of a sweep (a record each under OUT/colonies/, reused by a
@@ -129,7 +104,8 @@ def compare(generations, seed, out, progress=print):
     for i, (name, percent) in enumerate(GELS.items()):
         mu = agarose_modulus(percent)
         params = AgentParams(gel_E=gel_youngs_modulus(mu)).validate()
-        groups = dimensionless_groups(params)
+        groups = continuum_of(params)
+        ef = load_default(nu=groups.nu)  # the table of the gel's own Poisson ratio
         run = results[i]
         cols = {k: _array(v) for k, v in run["cols"].items()}
         summary, wall = run["summary"], run["wall"]
@@ -139,16 +115,18 @@ def compare(generations, seed, out, progress=print):
         V_tilde = cols["volume_um3"][keep] / r_i ** 3
         rb_agent = cols["r_b_um"][keep] / r_i
         th_agent = cols["theta_deg"][keep]
-        rb_cont, th_cont, csum, _ = continuum_at(groups["H"], groups["M"], V_tilde, ef)
+        rb_cont, th_cont, csum, _ = continuum_at(groups.H, groups.M, V_tilde, ef)
+        rb_inc, th_inc, csum_inc, _ = continuum_at(groups.H, groups.M, V_tilde, load_default(nu=0.5))
         series[name] = {"V": V_tilde, "rb_agent": rb_agent, "th_agent": th_agent,
                         "rb_cont": rb_cont, "th_cont": th_cont, "N": cols["N"][keep],
                         "debonded": cols["debonded_radius_um"][keep] / r_i}
         # a continuum curve on a fine grid for the figure
         V_fine = np.geomspace(V_tilde.min(), V_tilde.max(), 200)
-        rbf, thf, _, _ = continuum_at(groups["H"], groups["M"], V_fine, ef)
+        rbf, thf, _, _ = continuum_at(groups.H, groups.M, V_fine, ef)
         series[name].update({"V_fine": V_fine, "rb_fine": rbf, "th_fine": thf})
         result["gels"][name] = {
-            "agarose_percent": percent, "gel_E_Pa": params.gel_E, **groups,
+            "agarose_percent": percent, "gel_E_Pa": params.gel_E, **groups.to_dict(),
+            "f_table": os.path.basename(ef.source),
             "cells": summary["cells"], "V_final_over_ri3": float(V_tilde[-1]),
             "agents": {"r_b_over_ri": float(rb_agent[-1]), "theta_deg": float(th_agent[-1]),
                        "debonded_radius_over_ri": float(series[name]["debonded"][-1]),
@@ -159,16 +137,22 @@ def compare(generations, seed, out, progress=print):
                           "regime": csum["regime"],
                           "V_star_over_ri3": (None if math.isnan(csum["V_star"])
                                               else float(csum["V_star"]))},
+            "continuum_incompressible": {"r_b_over_ri": float(rb_inc[-1]), "theta_deg": float(th_inc[-1]),
+                                         "regime": csum_inc["regime"],
+                                         "V_star_over_ri3": (None if math.isnan(csum_inc["V_star"])
+                                                             else float(csum_inc["V_star"]))},
             "difference_agents_minus_continuum": {
                 "r_b_over_ri_final": float(rb_agent[-1] - rb_cont[-1]),
                 "theta_deg_final": float(th_agent[-1] - th_cont[-1]),
                 "theta_deg_rms": float(np.sqrt(np.mean((th_agent - th_cont) ** 2))),
                 "r_b_relative_rms": float(np.sqrt(np.mean((rb_agent / rb_cont - 1.0) ** 2)))},
         }
-        progress(f"{name}: E = {params.gel_E:.4g} Pa, H = {groups['H']:.3g}, M = {groups['M']:.3g}; "
+        progress(f"{name}: E = {params.gel_E:.4g} Pa, H = {groups.H:.3g}, M = {groups.M:.3g}; "
                  f"{summary['cells']} cells, V = {V_tilde[-1]:.3g} r_i^3: agents r_b = "
                  f"{rb_agent[-1]:.3g} r_i, theta = {th_agent[-1]:.1f} deg; continuum r_b = "
-                 f"{rb_cont[-1]:.3g} r_i, theta = {th_cont[-1]:.1f} deg ({csum['regime']}); "
+                 f"{rb_cont[-1]:.3g} r_i, theta = {th_cont[-1]:.1f} deg ({csum['regime']}, nu = "
+                 f"{groups.nu:g} table; incompressible table: r_b = {rb_inc[-1]:.3g} r_i, theta = "
+                 f"{th_inc[-1]:.1f} deg); "
                  f"{wall:.0f} s")
     # flatter = smaller contact angle, at the largest volume both colonies reached
     V_common = min(series[k]["V"].max() for k in series)
@@ -226,7 +210,7 @@ def _figure(path, series, result):
     ax1.legend(fontsize=6)
     ax2.legend(fontsize=6)
     fig.suptitle(f"agents ({result['generations']} generations, seed {result['seed']}) "
-                 "against the energy model eq. (14)", fontsize=9)
+                 "against the energy model eq. (14) on the f(x) table at the gel's nu = 1/4", fontsize=9)
     fig.tight_layout()
     try:
         save_figure(fig, path, dpi=130)

@@ -1,49 +1,42 @@
 """studies.agents_vs_continuum: parameter mapping and the soft/stiff ordering (its --quick run is in
 test_studies.py)."""
 
-import math
-
 import numpy as np
 import pytest
 
+from agents.continuum_map import continuum_of
 from agents.params import AgentParams
+from continuum.model.energy_function import load_default
 from studies import agents_vs_continuum as study
 
 
-def test_mapping_onto_H_and_M_by_hand():
-    p = AgentParams(gel_E=3750.0)
-    g = study.dimensionless_groups(p)
-    # hand values: mu = E / 2.5 (nu = 1/4), eta = 720 pN h/um^3 = 720 * 3.6e9 Pa s/m,
-    # g = 0.6 / 3600 /s, r_i = 5e-6 m, Gamma = 2e4 pN/um = 0.02 N/m
-    mu = 3750.0 / 2.5
-    eta = 720.0 * 3.6e9
-    assert g["mu_Pa"] == pytest.approx(mu)
-    assert g["eta_Pa_s_per_m"] == pytest.approx(eta)
-    assert g["Gamma_N_per_m"] == pytest.approx(0.02)
-    assert g["H"] == pytest.approx(eta * (0.6 / 3600) * 25e-12 / (4 * 0.02))
-    assert g["M"] == pytest.approx(3 * mu * 5e-6 / (2 * math.pi * 0.02))
+def test_the_study_maps_by_the_package_mapping():
+    # the study has no mapping of its own: mu, M, H of each gel are agents.continuum_map's, and its
+    # eq. (14) reference reads the f table of the lattice's nu = 1/4 (hand values of the mapping are
+    # in tests/agents/test_agents_continuum_map.py)
+    assert not hasattr(study, "dimensionless_groups")
+    groups = {name: continuum_of(AgentParams(gel_E=study.gel_youngs_modulus(study.agarose_modulus(percent))))
+              for name, percent in study.GELS.items()}
+    for name, percent in study.GELS.items():
+        assert groups[name].mu == pytest.approx(study.agarose_modulus(percent), rel=1e-14)
+        assert groups[name].nu == 0.25
     # the seed's two regimes: the soft gel cavitates (M < 1), the stiff one can delaminate
-    soft = study.dimensionless_groups(AgentParams(gel_E=study.gel_youngs_modulus(
-        study.agarose_modulus(study.GELS["soft"]))))
-    stiff = study.dimensionless_groups(AgentParams(gel_E=study.gel_youngs_modulus(
-        study.agarose_modulus(study.GELS["stiff"]))))
-    assert soft["M"] < 1.0 < stiff["M"]
+    assert groups["soft"].M < 1.0 < groups["stiff"].M
+    assert load_default(nu=groups["soft"].nu).nu == 0.25
 
 
 def test_continuum_stiff_gel_is_flatter_at_mature_volumes():
-    from continuum.model.energy_function import load_default
-
-    ef = load_default()
+    # on the table of the gel's own nu = 1/4, as the study integrates eq. (14)
+    ef = load_default(nu=0.25)
     V = np.array([2.0, 5.0, 10.0, 40.0])
     out = {}
     for name, percent in study.GELS.items():
-        p = AgentParams(gel_E=study.gel_youngs_modulus(study.agarose_modulus(percent)))
-        g = study.dimensionless_groups(p)
-        out[name] = study.continuum_at(g["H"], g["M"], V, ef)
+        c = continuum_of(AgentParams(gel_E=study.gel_youngs_modulus(study.agarose_modulus(percent))))
+        out[name] = study.continuum_at(c.H, c.M, V, ef)
     rb_soft, th_soft = out["soft"][0], out["soft"][1]
     rb_stiff, th_stiff = out["stiff"][0], out["stiff"][1]
-    # soft: pinned in the defect (cavitation) until its onset V* ~ 9.5 r_i^3, stiff: delaminated
-    # from V* ~ 0.44 r_i^3 on and always wider, hence flatter by tens of degrees
+    # soft: pinned in the defect (cavitation) until its onset, stiff: delaminated early on and
+    # always wider, hence flatter by tens of degrees
     np.testing.assert_allclose(rb_soft[:2], 1.0)
     assert rb_soft[-1] > 1.5
     assert np.all(rb_stiff > 1.5 * rb_soft)

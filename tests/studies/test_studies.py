@@ -149,3 +149,8 @@ def test_agents_vs_continuum_quick(tmp_path):
         assert gel["cells"] == 2 ** study.QUICK_GENERATIONS
         assert 0.0 < gel["agents"]["theta_deg"] < 180.0
         assert gel["continuum"]["r_b_over_ri"] == pytest.approx(1.0, abs=1e-9)
+        # the reference reads the f table of the gel's own nu = 1/4; on the incompressible one the
+        # pinned dome is 0.4 deg flatter (measured 15.42 against 14.98 deg, h(1/4) > h(1/2) here)
+        assert (gel["nu"], gel["f_table"]) == (0.25, "f_table_nu0.25.csv")
+        assert gel["continuum_incompressible"]["r_b_over_ri"] == pytest.approx(1.0, abs=1e-9)
+        assert gel["continuum"]["theta_deg"] > gel["continuum_incompressible"]["theta_deg"] + 0.2
