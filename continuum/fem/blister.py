@@ -422,9 +422,12 @@ class Blister:
                 self._log_step = log_step
                 break
             else:
+                last = events[-1]
+                # a converged step refused by _accept_step (a refinement) has no Newton history
+                reason = last.get("reason", "the converged step was refused (_accept_step)")
                 raise ConvergenceError(
                     f"no convergence from V={V0:.6g} toward V={V_target:.6g} after {max_cutbacks} "
-                    f"cutbacks: {events[-1]['reason']}", events[-1]["history"], step=(V0, V_next))
+                    f"cutbacks: {reason}", last.get("history", []), step=(V0, V_next))
         return self.state(total_iterations), events
 
     def destroy(self):

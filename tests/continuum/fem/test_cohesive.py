@@ -309,3 +309,15 @@ def test_energy_opened_indicator_default_at_intermediate_M():
     assert energy.samples[-1].r_b > 1.2
     assert energy.samples[-1].r_b == pytest.approx(damage.samples[-1].r_b, rel=0.02)
     assert max(s.energy_balance_error for s in energy.samples) < 2e-3
+
+
+def test_steps_refused_down_to_the_last_cutback_end_in_a_convergence_error():
+    # A converged step that _accept_step refuses is halved like a failed one; when the last of the
+    # cutbacks is such a refusal (no Newton history) solve_to still raises ConvergenceError naming
+    # it, not a KeyError.
+    from biofilm.errors import ConvergenceError
+
+    problem = CohesiveBlister(10.0, r_fine=3.0)
+    problem.jump_tolerance, problem.jump_min_step = -1.0, 0.0  # every step opens a "jump": refused
+    with pytest.raises(ConvergenceError, match="refused"):
+        problem.solve_to(0.05, max_cutbacks=2)
