@@ -68,6 +68,13 @@ RELAX_VISCOSITY = 0.01
 # level 0, r_fine 30.5; 2026-12-15), same path to 1e-12.
 DEFAULT_FACTORIZATION = "ldlt"
 CELLS_PER_COHESIVE_LENGTH = 2.5
+# The exact history maximum: its rounding (CohesiveBlister history_width) made the tangent exact
+# (finite differences of the residual at a converged M = 100, H = 100 state: relative error 1.2
+# with the exact maximum at every difference step, 4.6e-5 at a step of 1e-4 with width 0.01) but
+# reached no further on the paths that stop (M = 0.1: V = 430 either way; M = 1 stopped at 217.7
+# with 0.01) and cost
+# Newton iterations (M = 10 to V = 30: 266, 304 at 0.01, 908 at 0.05; 2026-12-21).
+DEFAULT_HISTORY_WIDTH = 0.0
 # Volume factors of the Newton steps that try to jump past a snap-through relax_to cannot cross.
 STEP_OVER_FACTORS = (1.05, 1.1, 1.25, 1.5, 2.0)
 # Growth of the gel's cell size per unit distance from the fine base (meshes.interface_msh).
@@ -92,7 +99,7 @@ class CohesiveBlister(Blister):
     level : int
         Refinement level: the base cell size is min(0.08, l_c / 2.5) / 2^level.
     nu : float
-        Poisson ratio (0.5 or [0.3, 0.5)).
+        Poisson ratio (0.5 or [0.25, 0.5): continuum.fem.blister.check_nu).
     opened : {"damage", "opening", "softening", "energy"}, optional
         Definition of the part of the interface on which the pressure acts; default from M
         (:func:`default_settings`).
@@ -112,6 +119,12 @@ class CohesiveBlister(Blister):
         Growth of the cell size per unit distance from the fine base, in (0, 1].
     factorization : {"lu", "ldlt"}
         MUMPS factorisation of the bordered tangent (symmetric: every term derives from one energy).
+    history_width : float, optional
+        Rounding of kappa = max(kappa_hist, lambda) over this fraction of delta_c, in [0, 0.1]
+        (:func:`continuum.fem.cohesive_law.history_maximum`): the tangent is then the exact Hessian
+        also at nodes on the loading/unloading switch. Default 0, the exact maximum (measured, below
+        and docs/cohesive.md: 0.01 moves r_b of the M = 10 path to V = 30 by 2.2e-4 at 304 against 266
+        Newton iterations; M = 0.1 stops at V = 430 with it as without).
     """
 
     # Points of the base that switch between loading and unloading make Newton's convergence
@@ -137,7 +150,7 @@ class CohesiveBlister(Blister):
                  opened=None, beta=1.0, toughness=None,
                  R_out_factor=50.0, pressure=None, h_min=None, grading=DEFAULT_GRADING,
                  factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD, H=0.0,
-                 friction_opening=None):
+                 friction_opening=None, history_width=None):
         self.M = validate.positive("M", M)
         self.H = check_friction(H)
         # None: the opening scale of the area measure follows the friction force, step by step
@@ -145,7 +158,8 @@ class CohesiveBlister(Blister):
                                  validate.in_range("friction_opening", friction_opening, 1.0, 1e3))
         chosen = default_settings(M, sigma_max=sigma_max, pressure=pressure, opened=opened)
         sigma_max, pressure, opened = chosen["sigma_max"], chosen["pressure"], chosen["opened"]
-        self.law = CubicLaw(fracture_energy(M), validate.positive("sigma_max", sigma_max), beta)
+        self.law = CubicLaw(fracture_energy(M), validate.positive("sigma_max", sigma_max), beta,
+                            DEFAULT_HISTORY_WIDTH if history_width is None else history_width)
         self.opened = validate.choice("opened", opened, OPENED)
         self.r_fine = float(r_fine)
         if not (math.isfinite(self.r_fine) and self.r_fine > 1.0):
@@ -177,6 +191,7 @@ class CohesiveBlister(Blister):
         self.area_lag_factor = 1.0
         self.front_friction = 0.0
         self.friction_dissipated = 0.0
+        self.history_rounding_energy = 0.0  # _converged_history
         self.work = 0.0
         self.energy_released = 0.0  # by snap-throughs: crossed with relax_to or stepped over
         self.jumps = []  # unstable jumps Newton stepped over (_accept_step)
@@ -371,7 +386,14 @@ class CohesiveBlister(Blister):
         ur = self.w.x.array[self._ur_dofs]
         uz = self.w.x.array[self._uz_dofs]
         lam = np.sqrt(np.maximum(uz, 0.0) ** 2 + (self.law.beta * ur) ** 2)
+        rounded = self.law.history_width > 0.0
+        before = self.scalar("interface") if rounded else 0.0
         np.maximum(self.kappa.x.array, lam, out=self.kappa.x.array)
+        if rounded:
+            # The rounded maximum exceeds the nodal one it is rebuilt from (at most 3 w / 16 in
+            # kappa, where d psi / d kappa vanishes): the interface energy this adds at fixed u is
+            # the rounding's bookkeeping error, second order in w, kept apart from the jump test.
+            self.history_rounding_energy += self.scalar("interface") - before
         self._last_VP = (self.scalar("volume"), P, dP)
         self._last_dV = dV
 
@@ -390,7 +412,7 @@ class CohesiveBlister(Blister):
         # equilibrium found past the jump): the energy the quasi-static model cannot hold (kinetic,
         # dissipated in the jump) is recorded as released. Inside relax_to (viscosity on) the
         # crossing is accounted for by trajectory as a whole.
-        gap = self.energy_gap()
+        gap = self.energy_gap() + self.history_rounding_energy
         opened = gap - self._gap
         if abs(opened) > self.jump_tolerance * self.work and float(self.viscosity.value) == 0.0:
             if log_step > self.jump_min_step:
@@ -407,11 +429,13 @@ class CohesiveBlister(Blister):
     def snapshot(self):
         return (super().snapshot(), self.kappa.x.array.copy(), self.work, self._last_VP, self._gap,
                 self.energy_released, len(self.jumps), len(self.cycled), self._friction_reference,
-                self.friction_dissipated, self._opening_value(), self.area_lag_factor)
+                self.friction_dissipated, self._opening_value(), self.area_lag_factor,
+                self.history_rounding_energy)
 
     def restore(self, snap):
         (base, kappa, self.work, self._last_VP, self._gap, self.energy_released, jumps, cycled,
-         self._friction_reference, self.friction_dissipated, opening, self.area_lag_factor) = snap
+         self._friction_reference, self.friction_dissipated, opening, self.area_lag_factor,
+         self.history_rounding_energy) = snap
         if self.H > 0.0:
             self.opening_scale.value = opening
         super().restore(base)
@@ -916,7 +940,8 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened=Non
                V_start=1e-2, per_decade=8, r_fine=None, toughness=None, max_step_ratio=1.25,
                pressure=None, h_min=None, grading=DEFAULT_GRADING,
                factorization=DEFAULT_FACTORIZATION, comm=MPI.COMM_WORLD,
-               progress=None, problem_out=None, cross_snaps=True, H=0.0, friction_opening=None):
+               progress=None, problem_out=None, cross_snaps=True, H=0.0, friction_opening=None,
+               history_width=None):
     """Grow the biofilm from V_start to V_max on the cohesive interface; a :class:`Delamination`.
 
     Parameters
@@ -935,7 +960,7 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened=Non
     sigma_max, pressure, h_min : optional
         Interface strength (units of mu), pressure space, base cell size; each one left None is
         chosen from M by :func:`default_settings` (recorded in :attr:`Delamination.defaults`).
-    nu, level, opened, toughness, grading, factorization
+    nu, level, opened, toughness, grading, factorization, history_width
         See :class:`CohesiveBlister`.
     V_start, per_decade : float, int
         First output volume and output volumes per decade.
@@ -970,7 +995,7 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened=Non
     problem = CohesiveBlister(M, sigma_max, r_fine=r_fine, level=level, nu=nu, opened=opened,
                               toughness=toughness, pressure=pressure, h_min=h_min,
                               grading=grading, factorization=factorization, comm=comm, H=H,
-                              friction_opening=friction_opening)
+                              friction_opening=friction_opening, history_width=history_width)
     snaps = [] if cross_snaps else None
     samples = trajectory(problem, volume_path(V_max, V_start, per_decade), max_step_ratio, progress,
                          snaps=snaps, snap_cutbacks=10)

@@ -76,13 +76,14 @@ from biofilm import validate
 
 __all__ = ["OPENED", "OPENED_RAMP_START", "CONTACT_STIFFNESS", "fracture_energy", "cohesive_length",
            "critical_opening", "CubicLaw", "effective_opening_squared", "envelope",
-           "interface_energy_density", "energy_fraction", "opened_indicator"]
+           "interface_energy_density", "energy_fraction", "opened_indicator", "history_maximum"]
 
 # Where the biofilm pressure acts on the interface, as chi(s), s = kappa / delta_c: the start of the
 # ramp of chi (None: the secant damage 1 - S / K0). See opened_indicator.
 OPENED_RAMP_START = {"damage": None, "opening": 0.0, "softening": 1.0 / 3.0, "energy": None}
 OPENED = tuple(OPENED_RAMP_START)
 CONTACT_STIFFNESS = 100.0  # floor of the compression penalty, mu / r_i
+MAX_HISTORY_WIDTH = 0.1  # of delta_c: beyond it the rounding moves the envelope's peak (at delta_c / 3)
 
 
 def fracture_energy(M):
@@ -113,17 +114,22 @@ class CubicLaw:
         Strength (peak traction).
     beta : float
         Weight of the tangential opening in the effective opening.
+    history_width : float
+        Width, in units of delta_c, over which the maximum kappa = max(kappa_hist, lambda) is rounded
+        (:func:`history_maximum`); 0: the exact maximum.
     """
 
     Gamma: float
     sigma_max: float
     beta: float = 1.0
+    history_width: float = 0.0
 
     def __post_init__(self):
         validate.positive("Gamma", self.Gamma)
         validate.positive("sigma_max", self.sigma_max)
         if not (math.isfinite(self.beta) and self.beta >= 0.0):
             raise ValueError(f"beta must be finite and >= 0, got {self.beta!r}")
+        validate.in_range("history_width", self.history_width, 0.0, MAX_HISTORY_WIDTH)
 
     @property
     def delta_c(self):
@@ -147,6 +153,27 @@ def effective_opening_squared(u, beta):
     return u[1] ** 2 - ufl.min_value(u[1], 0.0) ** 2 + beta**2 * u[0] ** 2
 
 
+def history_maximum(kappa_hist, lam2, width):
+    """kappa = max(kappa_hist, lambda), rounded near lambda = kappa_hist so that it is C2 in u.
+
+    The rounding acts on the squares, which are smooth in u (lambda itself has a cone at u = 0):
+    kappa^2 = kappa_hist^2 + (X + a(X)) / 2 with X = lambda^2 - kappa_hist^2 and a(X) the C2 even
+    quartic that equals |X| with its first two derivatives at |X| = b,
+    a = 3 b / 8 + 3 X^2 / (4 b) - X^4 / (8 b^3), over the band b = 2 w kappa_hist of the squares
+    (where kappa_hist >> w: lambda within w of kappa_hist). Outside the band kappa is the exact maximum; inside it
+    exceeds it by at most 3 w / 16. Where nothing has opened yet (kappa_hist = 0) the maximum is
+    lambda^2 itself, already smooth, so the band closes there and the undeformed state keeps zero
+    energy. ``width`` w 0 (a float) gives the exact maximum, ufl.max_value.
+    """
+    if isinstance(width, (int, float)) and width == 0.0:
+        return ufl.max_value(kappa_hist, ufl.sqrt(lam2))
+    x = lam2 - kappa_hist**2
+    band = 2.0 * width * kappa_hist + 1e-30 * width**2  # > 0: the quartic's 1 / b stays finite
+    rounded = 3.0 * band / 8.0 + 3.0 * x**2 / (4.0 * band) - x**4 / (8.0 * band**3)
+    absolute = ufl.conditional(ufl.lt(abs(x), band), rounded, abs(x))
+    return ufl.sqrt(kappa_hist**2 + 0.5 * (x + absolute))
+
+
 def envelope(kappa, gamma, law):
     """(phi, S): potential and secant stiffness t / kappa of the cubic envelope at opening kappa.
 
@@ -161,6 +188,10 @@ def envelope(kappa, gamma, law):
     return phi, S
 
 
+def _width(law, delta_c):
+    return 0.0 if law.history_width == 0.0 else law.history_width * delta_c
+
+
 def interface_energy_density(u, kappa_hist, gamma, law):
     """(psi, dissipated density D, kappa) of the irreversible law at the current u (module docstring);
     psi includes the contact penalty."""
@@ -169,7 +200,7 @@ def interface_energy_density(u, kappa_hist, gamma, law):
     # phi(1e-12 delta_c) ~ 1e-24 Gamma per unit area.
     delta_c = critical_opening(gamma, law.sigma_max)
     lam = ufl.sqrt(lam2 + (1e-12 * delta_c) ** 2)
-    kappa = ufl.max_value(kappa_hist, lam)
+    kappa = history_maximum(kappa_hist, lam**2, _width(law, delta_c))
     phi, S = envelope(kappa, gamma, law)
     dissipated = phi - 0.5 * S * kappa**2
     K0 = 27.0 * law.sigma_max / (4.0 * delta_c)
@@ -191,7 +222,7 @@ def energy_fraction(u, kappa_hist, gamma, law):
     lam2 = effective_opening_squared(u, law.beta)
     delta_c = critical_opening(gamma, law.sigma_max)
     lam = ufl.sqrt(lam2 + (1e-12 * delta_c) ** 2)
-    kappa = ufl.max_value(kappa_hist, lam)
+    kappa = history_maximum(kappa_hist, lam**2, _width(law, delta_c))
     phi, S = envelope(kappa, gamma, law)
     return (phi - 0.5 * S * kappa**2 + 0.5 * S * lam2) / gamma
 
