@@ -11,16 +11,26 @@ eq. (14). The continuum reference is eq. (14) integrated to the agents' final vo
 r_i^3) on the energy-function table of the gel's own Poisson ratio,
 ``continuum.model.energy_function.load_default(nu=1/4)`` (``continuum/data/f_table_nu0.25.csv``);
 the same trajectory on the incompressible table is in the JSON as ``continuum_incompressible``, for
-how much the gel's nu moves the reference. The soft gel is 0.5 % agarose and the stiff one 2 % (mu
-from the agarose law), with E = 2 (1 + 1/4) mu = 2.5 mu.
+how much the gel's nu moves the reference. The second reference is the cohesive finite-element
+model, :func:`continuum.fem.cohesive.delaminate` with the agents' interface law as mapped
+(``M``, hence Gamma / (mu r_i) = 3 / (2 pi M); the strength ``sigma_max_over_mu`` = 2 Gamma / (u_c mu);
+nu = 1/4; ``H``), from the first compared agent volume to the last, ``FE_PER_DECADE`` output volumes
+per decade, its other settings left to ``delaminate`` (recorded under ``defaults``), on one MPI rank;
+its r_b and theta are interpolated in ln V onto the agents' volumes. A path that stops with a
+:class:`biofilm.errors.ConvergenceError` is kept up to the last volume reached, marked ``failed``
+with the error's text. The soft gel is 0.5 % agarose and the stiff one 2 % (mu from the agarose
+law), with E = 2 (1 + 1/4) mu = 2.5 mu.
 
-Outputs in ``--out-dir`` (default ``out/studies/agents_vs_continuum``): ``agents_vs_continuum.png`` (r_b(V) and theta(V), both gels, both models),
-``agents_vs_continuum.csv`` (every compared point) and ``agents_vs_continuum.json`` (mapping,
-final values, the differences and whether the stiff gel is flatter in each model); the two colonies
-are the points of a :func:`biofilm.sweep.run_sweep` sweep, a record each under ``colonies/`` (a rerun
-reuses them; two at once under ``mpirun -n 3 python -m mpi4py.futures -m
-studies.agents_vs_continuum``, each with its share of the cores as threads). ``--quick``
-grows only 3 generations (seconds; used by the tests). ``main`` returns the JSON's dict. Only
+Outputs in ``--out-dir`` (default ``out/studies/agents_vs_continuum``): ``agents_vs_continuum.png``
+(r_b(V) and theta(V), both gels: agents as markers, eq. (14) solid, cohesive FE dashed),
+``agents_vs_continuum.csv`` (every compared point, both references) and
+``agents_vs_continuum.json`` (mapping, final values of the agents and of both references, the FE
+run's settings, seconds and Newton failures, the differences and whether the stiff gel is flatter in
+the agents and in eq. (14)); the two colonies are the points of a :func:`biofilm.sweep.run_sweep`
+sweep, a record each under ``colonies/``, and the two FE references, which need the colonies'
+volumes, a second sweep after it under ``fe_references/`` (a rerun reuses both; two at once under
+``mpirun -n 3 python -m mpi4py.futures -m studies.agents_vs_continuum``, each colony with its share
+of the cores as threads). ``--quick`` grows only 3 generations (seconds; used by the tests). ``main`` returns the JSON's dict. Only
 public APIs are used.
 """
 
@@ -34,6 +44,7 @@ from agents.continuum_map import LATTICE_POISSON_RATIO, continuum_of
 from agents.params import AgentParams
 from agents.simulation import Simulation
 from agents.threads import set_threads
+from biofilm.errors import SolverError
 from biofilm.files import save_figure, write_csv_atomic, write_json_atomic
 from biofilm.sweep import study_results, threads_per_task
 from continuum.model import growth
@@ -44,6 +55,9 @@ from studies import option_parser
 #: The two gels compared (agarose percent); mu from the agarose law of the seed.
 GELS = {"soft": 0.5, "stiff": 2.0}
 QUICK_GENERATIONS = 3
+#: Output volumes per decade of the cohesive finite-element reference (its samples, between which
+#: r_b and theta are interpolated in ln V onto the agents' volumes).
+FE_PER_DECADE = 8
 
 
 def gel_youngs_modulus(mu):
@@ -76,6 +90,65 @@ def continuum_at(H, M, V_tilde, ef):
     return r_b, theta, traj.summary(), traj
 
 
+def fe_reference_task(point):
+    """The cohesive finite-element reference of one gel (a sweep point): ``continuum.fem.cohesive.
+    delaminate`` with the agents' interface law mapped by :func:`agents.continuum_map.continuum_of`
+    (M, hence Gamma, and the strength sigma_max / mu; the gel's nu; the friction number H), from the
+    first compared agent volume ``V_start`` to the last ``V_max`` (units r_i^3), ``per_decade``
+    output volumes per decade, on one rank.
+
+    Returns its samples (V, r_b / r_i, theta in deg) as lists, the settings, the ones delaminate
+    chose (``defaults``), wall seconds and Newton counts. A :class:`biofilm.errors.SolverError`
+    (ConvergenceError) does not propagate: the result has ``failed`` True, the error's text and the
+    samples reached before it, so the study goes on with the reference cut where it stopped.
+    """
+    from mpi4py import MPI
+
+    from continuum.fem.cohesive import delaminate
+
+    samples = []
+    settings = {k: point[k] for k in ("M", "H", "sigma_max_over_mu", "nu", "V_start", "V_max",
+                                      "per_decade")}
+    out = {"settings": settings, "failed": False, "error": None, "defaults": {},
+           "newton_failures": None, "newton_iterations": None, "dofs": None}
+    t0 = time.perf_counter()
+    try:
+        d = delaminate(point["M"], point["V_max"], sigma_max=point["sigma_max_over_mu"],
+                       nu=point["nu"], H=point["H"], V_start=point["V_start"],
+                       per_decade=point["per_decade"], comm=MPI.COMM_SELF, progress=samples.append)
+        samples = d.samples
+        out.update(defaults=d.defaults, newton_failures=d.newton_failures,
+                   newton_iterations=d.newton_iterations, dofs=d.dofs)
+    except SolverError as exc:
+        out.update(failed=True, error=f"{exc.__class__.__name__}: {exc}")
+    out["seconds"] = time.perf_counter() - t0
+    out["V"] = [float(x.V) for x in samples]
+    out["r_b"] = [float(x.r_b) for x in samples]
+    out["theta_deg"] = [float(x.theta_deg) for x in samples]
+    out["V_reached"] = out["V"][-1] if samples else None
+    return out
+
+
+def fe_at(ref, V_tilde):
+    """r_b / r_i and theta (deg) of a :func:`fe_reference_task` result at the volumes ``V_tilde``,
+    interpolated in ln V between its samples; NaN outside the volumes it reached."""
+    V_tilde = np.asarray(V_tilde, dtype=float)
+    nan = np.full(V_tilde.shape, math.nan)
+    if not ref["V"]:
+        return nan, nan.copy()
+    lv, x = np.log(ref["V"]), np.log(V_tilde)
+    # a relative 1e-9 of slack: the first and last agent volumes are the path's own ends
+    inside = (x >= lv[0] - 1e-9) & (x <= lv[-1] + 1e-9)
+    r_b = np.where(inside, np.exp(np.interp(x, lv, np.log(ref["r_b"]))), math.nan)
+    theta = np.where(inside, np.interp(x, lv, ref["theta_deg"]), math.nan)
+    return r_b, theta
+
+
+def _finite_or_none(x):
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
 def colony_task(point):
     """One gel's colony (a sweep point): its time series as lists, the run's summary, wall seconds.
     The thread count is the task's share of the cores (:func:`biofilm.sweep.threads_per_task`)."""
@@ -91,10 +164,12 @@ def _array(values):
     return np.array([math.nan if v is None else v for v in values], dtype=float)
 
 
-def compare(generations, seed, out, progress=print):
-    """Run both gels through both models; write the figure, CSV and JSON; return the result dict."""
+def compare(generations, seed, out, progress=print, fe_per_decade=FE_PER_DECADE):
+    """Run both gels through the agents and both continuum references (eq. (14) and the cohesive
+    finite-element model); write the figure, CSV and JSON; return the result dict."""
     result = {"generations": generations, "seed": seed, "gels": {}}
     series = {}
+    fe_points = []
     # the two colonies are the points of a sweep (a record each under OUT/colonies/, reused by a
     # rerun; in parallel under python -m mpi4py.futures), the continuum side runs here
     points = [{"gel": name, "agarose_percent": percent, "generations": generations, "seed": seed,
@@ -147,6 +222,11 @@ def compare(generations, seed, out, progress=print):
                 "theta_deg_rms": float(np.sqrt(np.mean((th_agent - th_cont) ** 2))),
                 "r_b_relative_rms": float(np.sqrt(np.mean((rb_agent / rb_cont - 1.0) ** 2)))},
         }
+        # the cohesive finite-element reference: the agents' interface law, over the compared volumes
+        fe_points.append({"gel": name, "M": groups.M, "H": groups.H,
+                          "sigma_max_over_mu": groups.sigma_max_over_mu, "nu": groups.nu,
+                          "V_start": float(V_tilde.min()), "V_max": float(V_tilde.max()),
+                          "per_decade": int(fe_per_decade)})
         progress(f"{name}: E = {params.gel_E:.4g} Pa, H = {groups.H:.3g}, M = {groups.M:.3g}; "
                  f"{summary['cells']} cells, V = {V_tilde[-1]:.3g} r_i^3: agents r_b = "
                  f"{rb_agent[-1]:.3g} r_i, theta = {th_agent[-1]:.1f} deg; continuum r_b = "
@@ -154,6 +234,34 @@ def compare(generations, seed, out, progress=print):
                  f"{groups.nu:g} table; incompressible table: r_b = {rb_inc[-1]:.3g} r_i, theta = "
                  f"{th_inc[-1]:.1f} deg); "
                  f"{wall:.0f} s")
+    # the finite-element references after the colonies (they need the agents' volumes): a sweep of
+    # their own, a record each under OUT/fe_references/ (a failed path is a result, not a failure)
+    fe_results, _ = study_results(fe_points, fe_reference_task, os.path.join(out, "fe_references"),
+                                  "agents_vs_continuum FE", what="finite-element reference")
+    for point, ref in zip(fe_points, fe_results):
+        name = point["gel"]
+        s = series[name]
+        s["rb_fe"], s["th_fe"] = fe_at(ref, s["V"])
+        s["V_fe"], s["rb_fe_samples"], s["th_fe_samples"] = (np.array(ref[k], dtype=float) for k in
+                                                              ("V", "r_b", "theta_deg"))
+        gel = result["gels"][name]
+        gel["cohesive_fe"] = {
+            "r_b_over_ri": _finite_or_none(s["rb_fe"][-1]),
+            "theta_deg": _finite_or_none(s["th_fe"][-1]),
+            "failed": ref["failed"], "error": ref["error"], "V_reached_over_ri3": ref["V_reached"],
+            "settings": ref["settings"], "defaults": ref["defaults"], "seconds": ref["seconds"],
+            "newton_failures": ref["newton_failures"],
+            "newton_iterations": ref["newton_iterations"], "dofs": ref["dofs"]}
+        gel["difference_agents_minus_cohesive_fe"] = {
+            "r_b_over_ri_final": _finite_or_none(s["rb_agent"][-1] - s["rb_fe"][-1]),
+            "theta_deg_final": _finite_or_none(s["th_agent"][-1] - s["th_fe"][-1])}
+        fe = gel["cohesive_fe"]
+        progress(f"{name}: cohesive FE (sigma_max = {point['sigma_max_over_mu']:.3g} mu, nu = "
+                 f"{point['nu']:g}, H = {point['H']:.3g}): "
+                 + (f"failed at V = {fe['V_reached_over_ri3']} r_i^3: {fe['error']}; " if fe["failed"]
+                    else "")
+                 + f"r_b = {s['rb_fe'][-1]:.3g} r_i, theta = {s['th_fe'][-1]:.1f} deg at V = "
+                 f"{s['V'][-1]:.3g} r_i^3; {fe['seconds']:.0f} s, {fe['newton_failures']} Newton failures")
     # flatter = smaller contact angle, at the largest volume both colonies reached
     V_common = min(series[k]["V"].max() for k in series)
     flatter = {}
@@ -173,9 +281,10 @@ def compare(generations, seed, out, progress=print):
 
 def _write_csv(path, series):
     names = ["gel", "cells", "V_over_ri3", "r_b_agents_over_ri", "r_b_continuum_over_ri",
-             "theta_agents_deg", "theta_continuum_deg", "debonded_radius_agents_over_ri"]
+             "theta_agents_deg", "theta_continuum_deg", "debonded_radius_agents_over_ri",
+             "r_b_cohesive_fe_over_ri", "theta_cohesive_fe_deg"]
     rows = [[name, int(s["N"][i])] + [float(s[k][i]) for k in
-            ("V", "rb_agent", "rb_cont", "th_agent", "th_cont", "debonded")]
+            ("V", "rb_agent", "rb_cont", "th_agent", "th_cont", "debonded", "rb_fe", "th_fe")]
             for name, s in series.items() for i in range(len(s["V"]))]
     write_csv_atomic(path, [], names, rows)
 
@@ -200,6 +309,9 @@ def _figure(path, series, result):
         ax1.plot(s["V_fine"], s["rb_fine"], "-", color=c, label=f"continuum, {name}")
         ax2.plot(s["V"], s["th_agent"], "o", ms=3, color=c, alpha=0.6, label=f"agents, {name}")
         ax2.plot(s["V_fine"], s["th_fine"], "-", color=c, label=f"continuum, {name}")
+        if len(s["V_fe"]):
+            ax1.plot(s["V_fe"], s["rb_fe_samples"], "--", color=c, label=f"cohesive FE, {name}")
+            ax2.plot(s["V_fe"], s["th_fe_samples"], "--", color=c, label=f"cohesive FE, {name}")
     for ax in (ax1, ax2):
         ax.set_xscale("log")
         ax.set_xlabel("biofilm volume V / r_i^3")
@@ -210,7 +322,8 @@ def _figure(path, series, result):
     ax1.legend(fontsize=6)
     ax2.legend(fontsize=6)
     fig.suptitle(f"agents ({result['generations']} generations, seed {result['seed']}) "
-                 "against the energy model eq. (14) on the f(x) table at the gel's nu = 1/4", fontsize=9)
+                 "against eq. (14) on the f(x) table at the gel's nu = 1/4 (solid) and the cohesive "
+                 "FE model with the agents' interface law (dashed)", fontsize=8)
     fig.tight_layout()
     try:
         save_figure(fig, path, dpi=130)

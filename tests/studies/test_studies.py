@@ -132,7 +132,7 @@ def test_delamination_bifurcation_energy_balance(tmp_path):
 
 
 def test_agents_vs_continuum_quick(tmp_path):
-    # ~6 s. 3 generations: 8 cells, V = 0.28 r_i^3, below both gels' onset volumes, so the
+    # ~10 s. 3 generations: 8 cells, V = 0.28 r_i^3, below both gels' onset volumes, so the
     # continuum interface is still pinned at the defect edge (r_b = r_i) while the agents' colony
     # is a dome of 8 cells on either gel.
     import json
@@ -154,3 +154,21 @@ def test_agents_vs_continuum_quick(tmp_path):
         assert (gel["nu"], gel["f_table"]) == (0.25, "f_table_nu0.25.csv")
         assert gel["continuum_incompressible"]["r_b_over_ri"] == pytest.approx(1.0, abs=1e-9)
         assert gel["continuum"]["theta_deg"] > gel["continuum_incompressible"]["theta_deg"] + 0.2
+        # the cohesive finite-element reference with the agents' interface law (same Gamma via M,
+        # strength 2 Gamma / u_c in units of mu, nu = 1/4, H) ran over the agents' volumes and is
+        # pinned at the defect edge too, like eq. (14) before its onset
+        fe = gel["cohesive_fe"]
+        assert not fe["failed"] and fe["error"] is None
+        assert fe["settings"]["sigma_max_over_mu"] == pytest.approx(gel["sigma_max_over_mu"], rel=1e-12)
+        assert fe["settings"]["nu"] == 0.25 and fe["settings"]["H"] == gel["H"]
+        assert fe["V_reached_over_ri3"] == pytest.approx(gel["V_final_over_ri3"], rel=1e-9)
+        assert fe["r_b_over_ri"] >= 1.0 - 1e-12
+        assert fe["r_b_over_ri"] == pytest.approx(gel["continuum"]["r_b_over_ri"], abs=1e-9)
+    # the FE dome against eq. (14) at V = 0.279 r_i^3 (measured 2026-12-21): the soft gel's strong
+    # interface (26 mu) acts as a bonded face, 15.36 against 15.42 deg; under the stiff gel's weak
+    # one (0.62 mu) the dome is 1.32 deg flatter (14.08 against 15.41), likely the interface opening
+    # elastically beyond r_i so that part of V lies outside the defect (not separated by a run)
+    soft, stiff = result["gels"]["soft"], result["gels"]["stiff"]
+    assert soft["cohesive_fe"]["theta_deg"] == pytest.approx(soft["continuum"]["theta_deg"], abs=0.3)
+    assert (stiff["continuum"]["theta_deg"] - 2.0 < stiff["cohesive_fe"]["theta_deg"]
+            < stiff["continuum"]["theta_deg"] - 0.5)
