@@ -11,7 +11,8 @@
 # complete, so an interrupted build is never taken for a finished one. The installed list is kept in
 # the chroot's /.biofilm-packages; when the Makefile's list changes, the next run installs it again.
 #
-# Each run bind-mounts /proc, /sys, /dev, /dev/pts, /dev/shm and the working tree (at /src), copies
+# Each run (in a private mount namespace where unshare allows it) bind-mounts /proc, /sys, /dev,
+# /dev/pts, /dev/shm and the working tree (at /src), copies
 # /etc/resolv.conf, prints the release and the dolfinx version inside, runs
 # `make test VENV=.venv-RELEASE` in /src with a clean environment (PATH, HOME=/root, LANG=C.UTF-8,
 # TERM; CI and PYTEST_ARGS passed through when set), unmounts everything it mounted in reverse order
@@ -31,6 +32,16 @@ if [ "$(id -u)" -ne 0 ]; then
     if [ -n "${!v+x}" ]; then keep+=("$v=${!v}"); fi
   done
   exec sudo -- env "${keep[@]}" bash "$script" "$@"
+fi
+
+# Everything below runs in a mount namespace of its own: the bind mounts exist only inside it and
+# vanish with its last process, also when this script is killed with SIGKILL before its trap can
+# unmount them (a bind of /dev left on the host under a deletable tree lets `rm -rf` of that tree
+# delete the host's device nodes).
+if [ -z "${BIOFILM_CHROOT_NAMESPACE:-}" ] && command -v unshare >/dev/null \
+    && unshare --mount --propagation private true 2>/dev/null; then
+  export BIOFILM_CHROOT_NAMESPACE=1
+  exec unshare --mount --propagation private -- bash "$script" "$@"
 fi
 
 usage() { echo "usage: $0 [--clean] RELEASE   (e.g. trixie, bookworm)" >&2; exit 2; }
