@@ -310,7 +310,7 @@ class Blister:
             # more iteration then measures the nonlinearity.)
             first_of_dead = iteration == 0 and self.loading == "dead"
             if energy_error <= etol and not first_of_dead and self._accept(
-                    V_target, vtol, volume_error, energy_error <= self.early_accept * etol):
+                    V_target, vtol, volume_error, energy_error <= self.early_accept * etol, gb):
                 self.V = V_target
                 self._tangent = (self.b.copy(), gb)
                 self._converged()
@@ -343,19 +343,37 @@ class Blister:
     #: the f table: 332 -> 271 factorisations); 0 waits for the next iteration as before.
     early_accept = 1.0
 
-    def _accept(self, V_target, vtol, volume_error, tiny):
+    #: Scalar corrections of the volume along b = K^-1 g that :meth:`_accept` may add after a tiny
+    #: correction whose volume still misses vtol (0: none, the f table's solver).
+    volume_projections = 0
+
+    def _accept(self, V_target, vtol, volume_error, tiny, gb):
         """Whether the corrected state is finite and has the volume V_target to ``vtol``.
 
         ``volume_error`` is that of the state before the correction: when it already met vtol, the
         (smaller, second-order) error after it does too. Otherwise, when the correction was ``tiny``
         (below ``early_accept`` etol), the volume after it is checked: one scalar assembly instead of
-        another factorisation.
+        another factorisation. If it still misses vtol, up to :attr:`volume_projections` steps
+        s (b, 1), s = (V_target - V) / (g.b), move the state along the constrained tangent of the
+        factorised system onto the volume: K b = g, so such a step changes the residual
+        G = dPi - P g only at second order in s and leaves the energy test met.
         """
         if not np.isfinite(self.scalar("energy")):
             return False
         if volume_error <= vtol:
             return True
-        return tiny and bool(abs(self.scalar("volume") - V_target) <= vtol * V_target)
+        if not tiny:
+            return False
+        for projection in range(self.volume_projections + 1):
+            volume = self.scalar("volume")
+            if abs(volume - V_target) <= vtol * V_target:
+                return bool(projection == 0 or np.isfinite(self.scalar("energy")))
+            if projection == self.volume_projections:
+                return False
+            s = (V_target - volume) / gb
+            self._update(self.b, s)
+            self.P.value = float(self.P.value) + s
+        return False
 
     def predict(self, V_target):
         """Tangent predictor: move along dw/dV = b / (g.b) from the last converged state."""

@@ -145,6 +145,12 @@ class CohesiveBlister(Blister):
     #: With (1e-5, 1e-5) that path got from V = 92.5 to 100.9 only, and the M = 10 path to V = 1e3
     #: accepted 10 such solves and moved r_b(1e3) by 3.3e-3 (23.5498 against 23.4719), so it is off.
     cycle_tolerances = None
+    #: Scalar volume corrections along the factorised tangent after an energy-converged iterate
+    #: (:meth:`Blister._accept`). Measured (M = 1, defaults, V = 100 to 120, 2026-12-23): without
+    #: them Newton cycled at the front with energy errors 1e-8 - 1e-7 (below etol) and volume errors
+    #: 1e-9 - 1e-8 (above vtol = 1e-10), also from a converged state to the same V, and the path
+    #: stopped at V = 115.0 after 10 cutbacks; with 3 it reached 133.4.
+    volume_projections = 3
 
     def __init__(self, M, sigma_max=None, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
                  opened=None, beta=1.0, toughness=None,

@@ -262,3 +262,28 @@ def test_solver_failure_is_reported_not_returned():
     assert str(info.value).startswith("no convergence from V=0")
     assert info.value.step is not None and len(info.value.step) == 2
     assert problem.V == 0.0  # the failed step was undone, nothing half-converged is kept
+
+
+def test_volume_projection_lands_on_the_volume_and_keeps_equilibrium():
+    # From an equilibrium at x = 0.5, ask _accept for a volume 1e-6 larger after a "tiny" correction:
+    # without projections it must refuse (the volume is off), with them it must move the state along
+    # b = K^-1 g onto the volume while the residual stays at the equilibrium's level (K b = g, so the
+    # step changes G = dPi - P g only at second order).
+    problem = Blister(level=0)
+    problem.solve_to(0.5)
+    problem.newton(0.5, max_iterations=12)  # leaves K factorised and b = K^-1 g at the solution
+    gb = problem.g.dot(problem.b)
+    target = 0.5 * (1.0 + 1e-6)
+    start = problem.snapshot()
+    problem.volume_projections = 0
+    assert not problem._accept(target, 1e-10, 1.0, True, gb)
+    problem.restore(start)
+    problem._assemble_residual()
+    residual_before = problem.G.norm()
+    problem.volume_projections = 3
+    assert problem._accept(target, 1e-10, 1.0, True, gb)
+    assert abs(problem.scalar("volume") - target) <= 1e-10 * target
+    problem._assemble_residual()
+    scale = abs(float(problem.P.value)) * problem.g.norm()
+    assert problem.G.norm() <= residual_before + 1e-9 * scale
+    assert float(problem.P.value) > start[1]  # more volume, more pressure (dp/dx > 0 here)
