@@ -18,6 +18,14 @@ Parts (``--part``, default ``linear,finite``):
   in four load steps, against the finite-element secant at the lattice's volume, both loadings
   (``disc`` lumping only);
 * ``boxes``: the slope against b at r_i / a = 2 and 4;
+* ``debond``: the breakable interface (``GelBlister(interface="cohesive")``, the cubic law of
+  continuum/fem/cohesive_law.py) under volume control against ``continuum.fem.cohesive.delaminate``
+  with the same law: M = 10 (Gamma = 3 mu r_i / (20 pi) = 358 pN/um), sigma_max = 0.2523 mu (the
+  cohesive length E* Gamma / sigma_max^2 = 2 r_i, E* = E / (1 - nu^2) = 8 mu / 3), nu = 1/4,
+  opened indicator "softening" on both sides (the lattice's evaluated at the last converged history),
+  lattice box b = ``--debond-box``; the onset (lattice: the first site broken, max kappa / delta_c
+  = 1, interpolated in ln V; FE: the extrapolated V_star and the same first-break volume) and r_b at
+  the volumes ``--debond-volumes`` (units r_i^3), by r_i / a (``--debond-ratios``);
 * ``material``: the finite-strain law of the lattice against the compressible neo-Hookean of the
   finite elements at nu = 1/4: secant Young's modulus (first Piola stress over strain) under uniaxial
   stress, the lattice from :func:`agents.gel.measure_youngs_modulus` (6^3 nodes).
@@ -27,11 +35,14 @@ stiffer ("clamped", the finite element's bonded face), and with the ``sites`` lu
 
     .venv/bin/python -m benchmarks.agents_gel_blister [--part linear,finite,boxes,material]
         [--ratios 1.25,2,4,8,12] [--finite-ratios 1.25,2,4,8]
+        [--debond-ratios 2,3,4] [--debond-box 4] [--debond-volumes 4,5,6,8]
 """
 
 import argparse
 import math
 import time
+
+import numpy as np
 
 from agents import AgentParams
 from agents.blister import GelBlister
@@ -155,11 +166,120 @@ def part_material():
         print(f"| {strain:+g} | {lattice:.4f} | {neo_hookean_secant(strain):.4f} |", flush=True)
 
 
+#: The debonding scene (``--part debond``): M = 3 mu r_i / (2 pi Gamma), sigma_max / mu giving the
+#: cohesive length l_c = (8/3) (Gamma / (mu r_i)) / (sigma_max / mu)^2 = 2 r_i at nu = 1/4
+DEBOND_M = 10.0
+DEBOND_SIGMA = 0.2523
+DEBOND_OPENED = "softening"
+
+
+def debond_parameters():
+    """The lattice's E, nu, Gamma, sigma_max, r_i mapped by :func:`agents.continuum_map.continuum_of`
+    (its sigma_max is that of a bond of opening u_c = 2 Gamma / sigma_max, so u_c is set from the
+    cubic law's strength): (AgentParams, ContinuumParameters)."""
+    from agents.continuum_map import bond_opening, continuum_of
+
+    Gamma = 3.0 * MU * R_I / (2.0 * math.pi * DEBOND_M)
+    params = AgentParams(gel_E=E, r_i=R_I, Gamma=Gamma,
+                         gel_bond_opening=bond_opening(Gamma, DEBOND_SIGMA * MU))
+    return params, continuum_of(params)
+
+
+def first_crossing(V, values, level=1.0):
+    """The V (interpolated in ln V) at which ``values`` first reach ``level``, or None."""
+    for j, value in enumerate(values):
+        if value >= level:
+            if j == 0:
+                return V[0]
+            t = (level - values[j - 1]) / (value - values[j - 1])
+            return math.exp(math.log(V[j - 1]) + t * (math.log(V[j]) - math.log(V[j - 1])))
+    return None
+
+
+def lattice_debond(ratio, box, volumes, params, max_step_ratio=1.1):
+    """Walk the lattice with the breakable interface through ``volumes`` (r_i^3); rows of
+    (V, p / mu, max kappa / delta_c, r_b / r_i, work, stored, dissipated) and the scene."""
+    scene = GelBlister(r_i=R_I, spacing=R_I / ratio, E=E, box_width=box, box_height=box,
+                       interface="cohesive", Gamma=params.Gamma,
+                       sigma_max=DEBOND_SIGMA * MU)
+    rows, stopped = [], None
+    for V in volumes:
+        try:
+            scene.advance(V * R_I ** 3, max_step_ratio=max_step_ratio)
+        except RuntimeError:
+            stopped = scene.volume() / R_I ** 3
+            break
+        rows.append((V, scene.pressure / MU, scene.opened_fraction(), scene.front() / R_I, scene.work,
+                     scene.stored_energy(), scene.interface_energies()[1]))
+    return rows, scene, stopped
+
+
+def fe_debond(c, V_max, per_decade=32):
+    """``delaminate`` with the lattice's law (follower pressure); (Delamination, first-break V):
+    the first break is where the front leaves r = 1 or the edge node breaks, from the samples."""
+    from continuum.fem.cohesive import delaminate
+
+    problems = []
+    result = delaminate(c.M, V_max, sigma_max=c.sigma_max_over_mu, nu=c.nu, opened=DEBOND_OPENED,
+                        V_start=0.05, per_decade=per_decade, problem_out=problems)
+    problems[0].destroy()
+    return result
+
+
+def part_debond(ratios, box, volumes):
+    params, c = debond_parameters()
+    V_max = max(volumes)
+    print(f"\nDebonding: M = {c.M:.4g}, sigma_max = {c.sigma_max_over_mu:.4g} mu, nu = {c.nu}, "
+          f"Gamma = {params.Gamma:.4g} pN/um, l_c = {8 / 3 * 3 / (2 * math.pi * c.M) / c.sigma_max_over_mu ** 2:.3f} r_i, "
+          f"opened = {DEBOND_OPENED}, lattice box b = {box:g}\n")
+    t = time.perf_counter()
+    fe = fe_debond(c, V_max)
+    fe_V = [s.V for s in fe.samples]
+    fe_rb = [s.r_b for s in fe.samples]
+    print(f"FE: V_star {fe.V_star:.4f} (bracket {fe.onset_bracket}), {fe.dofs} dofs, "
+          f"{time.perf_counter() - t:.0f} s", flush=True)
+    grid = sorted(set(np.geomspace(0.05, V_max, 40).tolist() + list(volumes)))
+    fe_first = first_crossing(fe_V, [1.0 if r > 1.0 + 1e-9 else 0.0 for r in fe_rb])
+    print(f"FE first output volume with r_b > 1: {fe_first:.4f}")
+    header = "| r_i / a | a (um) | l_c / a | particles | onset V (first site broken) | FE V_star | onset / FE - 1 | " + \
+        " | ".join(f"r_b at V = {V:g} (FE) | err" for V in volumes) + " | balance | wall s |"
+    print(header)
+    print("|" + "---:|" * (header.count("|") - 1))
+    for ratio in ratios:
+        t = time.perf_counter()
+        rows, scene, stopped = lattice_debond(ratio, box, grid, params)
+        if stopped is not None:
+            print(f"r_i / a = {ratio:g}: no converged volume step past V = {stopped:.4f} r_i^3")
+        V_lat = [r[0] for r in rows]
+        onset = first_crossing(V_lat, [r[2] for r in rows])
+        cells = []
+        for V in volumes:
+            if V not in V_lat:
+                cells.append("stopped | ")
+                continue
+            r_lat = rows[V_lat.index(V)][3]
+            r_fe = float(np.interp(math.log(V), np.log(fe_V), fe_rb))
+            cells.append(f"{r_lat:.3f} ({r_fe:.3f}) | {r_lat / r_fe - 1:+.1%}")
+        last = rows[-1]
+        balance = (last[4] - last[5]) / last[4]  # work - stored (springs, wall, interface) over work
+        onset_text = "none" if onset is None else f"{onset:.3f}"
+        error = "" if onset is None else f"{onset / fe.V_star - 1:+.1%}"
+        print(f"| {ratio:g} | {R_I / ratio:.3g} | {2 * ratio:.3g} | {scene.n} | {onset_text} | "
+              f"{fe.V_star:.3f} | {error} | " + " | ".join(cells) +
+              f" | {balance:.1e} | {time.perf_counter() - t:.0f} |", flush=True)
+        for r in rows:
+            print(f"    V {r[0]:.4g} p/mu {r[1]:.4f} max s {r[2]:.3f} r_b {r[3]:.4f} "
+                  f"(FE {float(np.interp(math.log(r[0]), np.log(fe_V), fe_rb)):.4f})", flush=True)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--part", default="linear,finite")
     parser.add_argument("--ratios", default="1.25,2,4,8,12")
     parser.add_argument("--finite-ratios", default="1.25,2,4,8")
+    parser.add_argument("--debond-ratios", default="2,3,4")
+    parser.add_argument("--debond-box", type=float, default=4.0)
+    parser.add_argument("--debond-volumes", default="4,5,6,8")
     args = parser.parse_args(argv)
     parts = args.part.split(",")
     if "linear" in parts:
@@ -170,6 +290,9 @@ def main(argv=None):
         part_boxes()
     if "material" in parts:
         part_material()
+    if "debond" in parts:
+        part_debond([float(r) for r in args.debond_ratios.split(",")], args.debond_box,
+                    [float(v) for v in args.debond_volumes.split(",")])
 
 
 if __name__ == "__main__":

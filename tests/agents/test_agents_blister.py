@@ -99,3 +99,94 @@ def test_bad_input_raises_value_error():
         GelBlister(load="point")
     with pytest.raises(ValueError, match="r_i must be > 0"):
         GelBlister(r_i=0.0)
+
+
+# -- the breakable interface: the cubic cohesive law of continuum/fem/cohesive_law.py ------------
+
+SIGMA, GAMMA = 0.2523 * MU, 3 * MU * R_I / (2 * math.pi * 10)  # M = 10, l_c = 2 r_i at nu = 1/4
+DELTA_C = 16 * GAMMA / (9 * SIGMA)
+
+
+def test_cohesive_site_stores_then_dissipates_gamma_and_its_traction_is_the_energy_gradient():
+    from agents.blister import cohesive_site
+
+    # monotonic lift-off: the peak traction sigma_max at delta_c / 3, psi = D = Gamma once broken
+    lift = np.linspace(0.0, 1.2 * DELTA_C, 1201)
+    traction = np.array([cohesive_site(u, 0.0, 0.0, SIGMA, DELTA_C, 1.0)[3] for u in lift])
+    assert traction.max() == pytest.approx(SIGMA, rel=1e-5)
+    assert lift[np.argmax(traction)] == pytest.approx(DELTA_C / 3, rel=2e-3)
+    psi, dissipated, kappa = cohesive_site(1.1 * DELTA_C, 0.0, 0.0, SIGMA, DELTA_C, 1.0)[:3]
+    assert psi == pytest.approx(GAMMA, rel=1e-12) and dissipated == pytest.approx(GAMMA, rel=1e-12)
+    assert kappa == pytest.approx(1.1 * DELTA_C)
+    # the work of the traction along the path is the energy: trapezoid of t du against psi
+    work = np.sum(0.5 * (traction[1:] + traction[:-1]) * np.diff(lift))
+    assert work == pytest.approx(GAMMA, rel=1e-5)
+    # mixed opening, loading and unloading: (T_n, T_t) = d psi / d(u_n, u_t), the Hessian their slope
+    h = 1e-7 * DELTA_C
+    for u_n, u_t, hist in ((0.3, 0.2, 0.0), (0.1, -0.15, 0.5), (0.5, 0.1, 0.2), (-0.2, 0.3, 0.1)):
+        u_n, u_t, hist = u_n * DELTA_C, u_t * DELTA_C, hist * DELTA_C
+        out = cohesive_site(u_n, u_t, hist, SIGMA, DELTA_C, 1.0)
+
+        def psi_at(a, b):
+            return cohesive_site(a, b, hist, SIGMA, DELTA_C, 1.0)[0]
+
+        def forces_at(a, b):
+            return np.array(cohesive_site(a, b, hist, SIGMA, DELTA_C, 1.0)[3:5])
+
+        assert out[3] == pytest.approx((psi_at(u_n + h, u_t) - psi_at(u_n - h, u_t)) / (2 * h), rel=1e-5, abs=1e-9 * SIGMA)
+        assert out[4] == pytest.approx((psi_at(u_n, u_t + h) - psi_at(u_n, u_t - h)) / (2 * h), rel=1e-5, abs=1e-9 * SIGMA)
+        dn = (forces_at(u_n + h, u_t) - forces_at(u_n - h, u_t)) / (2 * h)
+        dt = (forces_at(u_n, u_t + h) - forces_at(u_n, u_t - h)) / (2 * h)
+        assert np.allclose([out[5], out[6], out[7]], [dn[0], dn[1], dt[1]], rtol=1e-4,
+                           atol=1e-6 * SIGMA / DELTA_C)
+
+
+def test_cohesive_site_is_irreversible_and_unloads_along_the_secant():
+    from agents.blister import cohesive_site, cubic_envelope
+
+    peak = 0.6 * DELTA_C
+    psi_peak, d_peak, kappa = cohesive_site(peak, 0.0, 0.0, SIGMA, DELTA_C, 1.0)[:3]
+    # back down to half the opening with the history kept: kappa stays, the traction is the secant's,
+    # the dissipated energy does not come back (no healing)
+    psi, dissipated, kappa_now, t_n = cohesive_site(0.5 * peak, 0.0, kappa, SIGMA, DELTA_C, 1.0)[:4]
+    S = cubic_envelope(kappa, SIGMA, DELTA_C)[1]
+    assert kappa_now == kappa == pytest.approx(peak)
+    assert t_n == pytest.approx(S * 0.5 * peak, rel=1e-12)
+    assert dissipated == pytest.approx(d_peak, rel=1e-12) and dissipated > 0
+    assert psi == pytest.approx(d_peak + 0.5 * S * (0.5 * peak) ** 2, rel=1e-12)
+    # a fresh interface at that opening would hold more: the unloaded one is weaker
+    assert t_n < cohesive_site(0.5 * peak, 0.0, 0.0, SIGMA, DELTA_C, 1.0)[3]
+    # compression opens nothing
+    assert cohesive_site(-0.3 * DELTA_C, 0.0, 0.0, SIGMA, DELTA_C, 1.0)[:4] == (0.0, 0.0, 0.0, 0.0)
+
+
+def cohesive_scene(**kw):
+    return GelBlister(r_i=R_I, spacing=2.5, E=E, box_width=3.0, box_height=3.0, interface="cohesive",
+                      sigma_max=SIGMA, Gamma=GAMMA, **kw)
+
+
+def test_volume_control_meets_the_volume_and_agrees_with_pressure_control_before_the_peak():
+    scene = cohesive_scene()
+    V_target = 0.8 * R_I ** 3  # the interface is loading but not past its peak (max s = 0.25)
+    scene.advance(V_target, max_step_ratio=1.1)
+    assert abs(scene.volume() - V_target) <= 1e-9 * math.pi * R_I ** 2 * scene.spacing
+    f = scene.forces(scene.x, scene.pressure)
+    f[scene.fixed] = 0.0
+    assert np.abs(f).max() <= 1e-7 * max(scene.pressure, SIGMA) * scene.spacing ** 2
+    assert 0.1 < scene.opened_fraction() < 1 / 3
+    # the multiplier is the pressure: the same scene relaxed under that pressure has that volume
+    # (on loading the energy is path independent)
+    other = cohesive_scene()
+    state = other.relax(scene.pressure)
+    assert state.converged
+    assert state.V == pytest.approx(scene.volume(), rel=1e-6)
+    # the work of the pressure, summed by trapezoids over the steps, is the stored energy (springs,
+    # glass, interface): measured 2.9e-4 of it at steps of 10 % in V
+    assert scene.work == pytest.approx(scene.stored_energy(), rel=1e-3)
+
+
+def test_bad_interface_input_raises_value_error():
+    with pytest.raises(ValueError, match="interface must be one of"):
+        GelBlister(interface="glue")
+    with pytest.raises(ValueError, match="sigma_max"):
+        GelBlister(interface="cohesive")
