@@ -46,11 +46,11 @@ DEFAULT_SIGMA_MAX = 1.0  # units of mu; the default strength at M = SIGMA_REFERE
 # the path whose accuracy docs/cohesive.md measures (default_settings).
 SIGMA_REFERENCE_M = 10.0
 # Taylor-Hood stops Newton at the defect edge under large bulbs (cavitation beyond V ~ 50;
-# docs/cohesive.md): where the energy model's onset V* lies beyond this volume the default pressure
-# space is dg0 (default_settings).
+# docs/cohesive.md): beyond this onset volume of the energy model the opened indicator is "damage"
+# again (default_settings).
 DG0_ONSET_VOLUME = 50.0
-# Above this onset volume (and up to DG0_ONSET_VOLUME) the default opened indicator is "energy"
-# (default_settings).
+# Above this onset volume of the energy model the default pressure space is dg0 and, up to
+# DG0_ONSET_VOLUME, the default opened indicator "energy" (default_settings).
 ENERGY_OPENED_ONSET = 1.0
 DEFAULT_LEVEL = 0
 # Base cell size at level 0: min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH), halved per level.
@@ -111,7 +111,7 @@ class CohesiveBlister(Blister):
         The gel is truncated at R_out = R_out_factor * r_fine.
     pressure : {"continuous", "dg0", "dg1"}, optional
         Pressure space of :class:`Blister`; default from M (:func:`default_settings`: Taylor-Hood,
-        dg0 where the path cavitates beyond V = 50).
+        dg0 where the energy model's onset V* lies beyond V = 1, M below about 2).
     h_min : float, optional
         Base cell size, overriding the level rule (for a path on which nothing breaks, where the
         process zone need not be resolved).
@@ -146,11 +146,13 @@ class CohesiveBlister(Blister):
     #: accepted 10 such solves and moved r_b(1e3) by 3.3e-3 (23.5498 against 23.4719), so it is off.
     cycle_tolerances = None
     #: Scalar volume corrections along the factorised tangent after an energy-converged iterate
-    #: (:meth:`Blister._accept`). Measured (M = 1, defaults, V = 100 to 120, 2026-12-23): without
-    #: them Newton cycled at the front with energy errors 1e-8 - 1e-7 (below etol) and volume errors
-    #: 1e-9 - 1e-8 (above vtol = 1e-10), also from a converged state to the same V, and the path
-    #: stopped at V = 115.0 after 10 cutbacks; with 3 it reached 133.4.
-    volume_projections = 3
+    #: (:meth:`Blister._accept`); off. Measured (2026-12-23, Taylor-Hood, level 0): at M = 1 from
+    #: V = 100 Newton cycled at the front with energy errors 1e-8 - 1e-7 (below etol) and volume
+    #: errors 1e-9 - 1e-8 (above vtol = 1e-10), also from a converged state to the same V, and
+    #: stopped at V = 115.0; with 3 projections it reached 133.4 (86 failed solves to there from
+    #: V = 0.01 against 111). But the M = 10 path to V = 1e3, equal to 1e-6 up to V = 750, ended at
+    #: r_b = 23.3828 against 23.4719 (-3.8e-3, beyond the 2e-3 its levers are held to).
+    volume_projections = 0
 
     def __init__(self, M, sigma_max=None, r_fine=4.0, level=DEFAULT_LEVEL, nu=0.5,
                  opened=None, beta=1.0, toughness=None,
@@ -739,8 +741,12 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
       would be no crack at all) where the model says it holds. At M = 0.01 the default is 31.6 mu,
       ten times that pressure, and the base cells stay l_c / 2.5 = 0.076 r_i at level 0.
     * pressure = dg0 where the energy model's onset V* (continuum.model.growth.onset_volume) lies
-      beyond V = 50 (M below about 0.06): the bulb then grows past the size at which Taylor-Hood stops
-      Newton at the defect edge. Otherwise Taylor-Hood ("continuous").
+      beyond V = 1 (M below about 2: paths that leave a cavitated bulb), else Taylor-Hood
+      ("continuous"). Beyond V* = 50 (M below about 0.06) the bulb grows past the size at which
+      Taylor-Hood stops Newton at the defect edge; between, Taylor-Hood Newton cycled at the crack
+      front of the lens, one base node of the process zone taking corrections of 0.1 - 0.7 r_i
+      (M = 1 to V = 1e3, 2026-12-23: 111 failed solves to V = 133 and a stop at V = 204 with
+      Taylor-Hood, 7 to V = 133 with dg0).
     * opened = "energy" where 1 < V* <= 50 (M from about 0.066 to 2: Taylor-Hood paths that leave a
       cavitated bulb), else "damage". The secant damage chi = s (2 - s) makes the cavity volume's
       gradient jump where a node switches between loading and unloading, and on the way out of a
@@ -758,7 +764,7 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
         defaulted.append("sigma_max")
     sigma_max = validate.positive("sigma_max", sigma_max)
     if pressure is None:
-        pressure = "dg0" if onset_volume(M) > DG0_ONSET_VOLUME else "continuous"
+        pressure = "dg0" if onset_volume(M) > ENERGY_OPENED_ONSET else "continuous"
         defaulted.append("pressure")
     if h_min is None:
         level = validate.integer("level", level, minimum=0)

@@ -142,9 +142,9 @@ def test_default_settings_follow_the_regime_of_M():
     assert small["h_min"] == pytest.approx(ref["h_min"], rel=1e-12)
     assert small["pressure"] == "dg0"
     assert sorted(small["defaulted"]) == ["h_min", "opened", "pressure", "sigma_max"]
-    # Intermediate M: stronger than mu, but Taylor-Hood (onset V* = 24 at M = 0.1, short bulbs), and
-    # the C1 opened indicator where the path leaves a cavitated bulb (1 < V* <= 50).
-    assert default_settings(0.1)["pressure"] == "continuous"
+    # Intermediate M: stronger than mu, the dg0 pressure and the C1 opened indicator where the path
+    # leaves a cavitated bulb (1 < V* <= 50; V* = 24 at M = 0.1); Taylor-Hood from M ~ 2 on.
+    assert [default_settings(M)["pressure"] for M in (0.1, 1.0, 3.0)] == ["dg0", "dg0", "continuous"]
     assert 1.0 < default_settings(1.0)["sigma_max"] < default_settings(0.1)["sigma_max"]
     assert [default_settings(M)["opened"] for M in (0.01, 0.1, 1.0, 3.0, 10.0, 100.0)] == [
         "damage", "energy", "energy", "damage", "damage", "damage"]
@@ -253,8 +253,10 @@ def test_unstable_jump_is_detected_and_its_energy_released():
     # elsewhere. The uniform path has no jump (test_stable_path_has_no_jumps).
     from studies.delamination_bifurcation import random_toughness
 
+    # (Taylor-Hood, the pressure space these figures were measured with; the default at M = 1 is dg0)
     result = delaminate(1.0, 10.0, sigma_max=1.0, level=0, r_fine=8.420330154069285,
-                        toughness=random_toughness(0, 0.5, 0.3), opened="damage")
+                        toughness=random_toughness(0, 0.5, 0.3), opened="damage",
+                        pressure="continuous")
     assert result.jumps, "no jump detected"
     for jump in result.jumps:
         assert jump["energy_released"] > 0.0
