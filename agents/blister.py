@@ -417,6 +417,7 @@ class GelBlister:
                 self.radial = np.where(r[:, None] > 0, self.reference[:, :2] / r[:, None], 0.0)
         self.work = 0.0
         self.pressure = 0.0
+        self.snaps = []  # (V, energy released) of the snap-throughs advance crossed
 
     @property
     def n(self):
@@ -530,7 +531,7 @@ class GelBlister:
             self._opened(x, P, blocks)
         return blocks, secant
 
-    def _tangent_solver(self, x, free, tol, max_iter, P=0.0):
+    def _tangent_solver(self, x, free, tol, max_iter, P=0.0, viscosity=0.0):
         """A function rhs -> K^-1 rhs for the tangent at ``x``: MINRES (K is symmetric but indefinite
         where the interface softens) preconditioned by the inverse 3-by-3 diagonal blocks of the
         springs plus the interface's secant stiffness (positive definite, as MINRES needs)."""
@@ -538,6 +539,9 @@ class GelBlister:
 
         start, nbr, kcsr, rest = self._csr
         blocks, secant = self._site_blocks(x, P)
+        if viscosity > 0.0:
+            blocks += viscosity * np.eye(3)
+            secant += viscosity * np.eye(3)
         inv = _diagonal_blocks(x, start, nbr, kcsr, rest, free, secant)
         # springs in compression can make a block indefinite: |eigenvalues| keep the preconditioner
         # positive definite
@@ -572,7 +576,7 @@ class GelBlister:
         return solve
 
     def solve_volume(self, V_target, gtol=1e-7, vtol=1e-9, max_newton=25, krylov_tol=1e-9,
-                     max_krylov=20000, max_move=0.1):
+                     max_krylov=20000, max_move=0.1, viscosity=0.0):
         """Relax the scene at the prescribed volume ``V_target`` (um^3) with the pressure as Lagrange
         multiplier (bordered Newton, module docstring); returns (converged, Newton iterations).
 
@@ -581,13 +585,19 @@ class GelBlister:
         the linearised force balance with the volume met. Converged when the largest force on a
         mobile particle is below ``gtol`` max(|p|, sigma_max) a^2 and |V - V_target| below ``vtol``
         pi r_i^2 a. The positions and pressure are kept only if it converged.
+
+        ``viscosity`` c > 0 adds the pseudo-viscous energy c |x - x_start|^2 / 2 of every particle (a
+        step of gradient flow, :meth:`relax_volume`), which makes the tangent positive definite.
         """
+        x_start = self.x.copy()
         free = ~self.fixed
         x, P = self.x.copy(), self.pressure
         strength = self.sigma_max if self.interface == "cohesive" else 0.0
         v_scale = math.pi * self.r_i ** 2 * self.spacing
         for iteration in range(max_newton + 1):
             f = self.forces(x, P)
+            if viscosity > 0.0:
+                f -= viscosity * (x - x_start)
             f[~free] = 0.0
             dV = V_target - self.volume(x)
             scale = max(abs(P), strength, 1e-12) * self.spacing ** 2
@@ -596,7 +606,7 @@ class GelBlister:
                 return True, iteration
             if iteration == max_newton or not np.all(np.isfinite(x)):
                 break
-            solve = self._tangent_solver(x, free, krylov_tol, max_krylov, P)
+            solve = self._tangent_solver(x, free, krylov_tol, max_krylov, P, viscosity)
             g = self.volume_gradient(x)
             g[~free] = 0.0
             a_, b_ = solve(f), solve(g)
@@ -620,11 +630,34 @@ class GelBlister:
                                           self.kappa, self.beta)
         self._p_before = self.pressure
 
-    def advance(self, V_target, max_step_ratio=1.1, max_cutbacks=12, **newton):
+    def relax_volume(self, V_target, viscosity=None, max_steps=400, **newton):
+        """Cross a snap-through at the volume ``V_target``, where Newton from the last state finds no
+        equilibrium (a site's softening outruns the gel's stiffness): pseudo-time steps of
+        :meth:`solve_volume` with the viscosity c (default 0.01 k, k the lattice spring), each from the
+        last, until one moves no particle by more than 1e-6 a, then a plain solve. c is raised
+        fourfold when a pseudo-step fails. Returns the pseudo-steps; the energy the snap releases is
+        what the work then exceeds the stored energy by. Raises RuntimeError if it does not settle.
+        """
+        c = 0.01 * self.k if viscosity is None else viscosity
+        for step in range(max_steps):
+            before = self.x.copy()
+            ok, _ = self.solve_volume(V_target, viscosity=c, **newton)
+            if not ok:
+                c *= 4.0
+                continue
+            if float(np.abs(self.x - before).max()) < 1e-6 * self.spacing:
+                ok, _ = self.solve_volume(V_target, **newton)
+                if ok:
+                    return step + 1
+        raise RuntimeError(f"relax_volume: no equilibrium at V = {V_target:.6g} um^3")
+
+    def advance(self, V_target, max_step_ratio=1.1, max_cutbacks=12, snaps=False, **newton):
         """Walk from the current volume to ``V_target`` in volume steps of at most ``max_step_ratio``
         (halved on a failed Newton solve, at most ``max_cutbacks`` times in all, grown by half after a
         converged one); the history is updated after each converged step (:meth:`accept_step`).
-        Returns the Newton iterations; raises RuntimeError when the cutbacks run out."""
+        Returns the Newton iterations; when the cutbacks run out it raises RuntimeError, or with
+        ``snaps`` crosses the snap-through by :meth:`relax_volume` to 1 % past the last volume and
+        appends (V, energy released) to :attr:`snaps`."""
         self._p_before = getattr(self, "_p_before", self.pressure)
         iterations, cutbacks = 0, 0
         ratio = max_step_ratio
@@ -642,8 +675,17 @@ class GelBlister:
                 continue
             cutbacks += 1
             if cutbacks > max_cutbacks or ratio - 1.0 < 1e-6:
-                raise RuntimeError(f"the gel blister did not converge past V = {V_now:.6g} um^3 "
-                                   f"toward {step:.6g}")
+                if not snaps:
+                    raise RuntimeError(f"the gel blister did not converge past V = {V_now:.6g} um^3 "
+                                       f"toward {step:.6g}")
+                # a snap-through: cross it by pseudo-time at 1 % past the last volume
+                step = min(V_target, V_now * 1.01)
+                gap = self.work - self.stored_energy()
+                self.relax_volume(step, **newton)
+                self.accept_step(V_now)
+                self.snaps.append((step, self.work - self.stored_energy() - gap))
+                cutbacks, ratio = 0, max_step_ratio
+                continue
             ratio = 1.0 + 0.5 * (ratio - 1.0)
 
     def opened_fraction(self):

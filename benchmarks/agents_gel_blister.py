@@ -20,9 +20,9 @@ Parts (``--part``, default ``linear,finite``):
 * ``boxes``: the slope against b at r_i / a = 2 and 4;
 * ``debond``: the breakable interface (``GelBlister(interface="cohesive")``, the cubic law of
   continuum/fem/cohesive_law.py) under volume control against ``continuum.fem.cohesive.delaminate``
-  with the same law: M = 10 (Gamma = 3 mu r_i / (20 pi) = 358 pN/um), sigma_max = 0.2523 mu (the
-  cohesive length E* Gamma / sigma_max^2 = 2 r_i, E* = E / (1 - nu^2) = 8 mu / 3), nu = 1/4,
-  opened indicator "softening" on both sides (the lattice's evaluated at the last converged history),
+  with the same law: M = 100 (Gamma = 3 mu r_i / (200 pi) = 35.8 pN/um), sigma_max = 0.1128 mu (the
+  cohesive length E* Gamma / sigma_max^2 = r_i, E* = E / (1 - nu^2) = 8 mu / 3), nu = 1/4, the
+  lattice's opened indicator "broken" (chi = 1 once a site has broken), the FE's "softening",
   lattice box b = ``--debond-box``; the onset (lattice: the first site broken, max kappa / delta_c
   = 1, interpolated in ln V; FE: the extrapolated V_star and the same first-break volume) and r_b at
   the volumes ``--debond-volumes`` (units r_i^3), by r_i / a (``--debond-ratios``);
@@ -35,7 +35,7 @@ stiffer ("clamped", the finite element's bonded face), and with the ``sites`` lu
 
     .venv/bin/python -m benchmarks.agents_gel_blister [--part linear,finite,boxes,material]
         [--ratios 1.25,2,4,8,12] [--finite-ratios 1.25,2,4,8]
-        [--debond-ratios 2,3,4] [--debond-box 4] [--debond-volumes 4,5,6,8]
+        [--debond-ratios 2,3,4] [--debond-box 4] [--debond-volumes 0.6,0.8,1]
 """
 
 import argparse
@@ -167,10 +167,13 @@ def part_material():
 
 
 #: The debonding scene (``--part debond``): M = 3 mu r_i / (2 pi Gamma), sigma_max / mu giving the
-#: cohesive length l_c = (8/3) (Gamma / (mu r_i)) / (sigma_max / mu)^2 = 2 r_i at nu = 1/4
-DEBOND_M = 10.0
-DEBOND_SIGMA = 0.2523
-DEBOND_OPENED = "softening"
+#: cohesive length l_c = (8/3) (Gamma / (mu r_i)) / (sigma_max / mu)^2 = r_i at nu = 1/4. The onset
+#: (V_star = 0.43 r_i^3) and the pressures (below 0.16 mu) stay clear of the lattice's own
+#: instability under the dead load (a snap near p = 0.85 mu, V = 1-1.5 r_i^3 at r_i / a = 2, with
+#: unbreakable bonds too)
+DEBOND_M = 100.0
+DEBOND_SIGMA = 0.1128
+DEBOND_OPENED = "softening"  # the FE's; the lattice's is "broken"
 
 
 def debond_parameters():
@@ -205,7 +208,7 @@ def lattice_debond(ratio, box, volumes, params, max_step_ratio=1.1):
     rows, stopped = [], None
     for V in volumes:
         try:
-            scene.advance(V * R_I ** 3, max_step_ratio=max_step_ratio)
+            scene.advance(V * R_I ** 3, max_step_ratio=max_step_ratio, snaps=True)
         except RuntimeError:
             stopped = scene.volume() / R_I ** 3
             break
@@ -238,11 +241,11 @@ def part_debond(ratios, box, volumes):
     fe_rb = [s.r_b for s in fe.samples]
     print(f"FE: V_star {fe.V_star:.4f} (bracket {fe.onset_bracket}), {fe.dofs} dofs, "
           f"{time.perf_counter() - t:.0f} s", flush=True)
-    grid = sorted(set(np.geomspace(0.05, V_max, 40).tolist() + list(volumes)))
+    grid = sorted(set(np.geomspace(0.05, V_max, 30).tolist() + list(volumes)))
     fe_first = first_crossing(fe_V, [1.0 if r > 1.0 + 1e-9 else 0.0 for r in fe_rb])
     print(f"FE first output volume with r_b > 1: {fe_first:.4f}")
     header = "| r_i / a | a (um) | l_c / a | particles | onset V (first site broken) | FE V_star | onset / FE - 1 | " + \
-        " | ".join(f"r_b at V = {V:g} (FE) | err" for V in volumes) + " | balance | wall s |"
+        " | ".join(f"r_b at V = {V:g} (FE) | err" for V in volumes) + " | balance | snaps | wall s |"
     print(header)
     print("|" + "---:|" * (header.count("|") - 1))
     for ratio in ratios:
@@ -264,9 +267,10 @@ def part_debond(ratios, box, volumes):
         balance = (last[4] - last[5]) / last[4]  # work - stored (springs, wall, interface) over work
         onset_text = "none" if onset is None else f"{onset:.3f}"
         error = "" if onset is None else f"{onset / fe.V_star - 1:+.1%}"
-        print(f"| {ratio:g} | {R_I / ratio:.3g} | {2 * ratio:.3g} | {scene.n} | {onset_text} | "
+        l_c = 8 / 3 * 3 / (2 * math.pi * c.M) / c.sigma_max_over_mu ** 2 * R_I
+        print(f"| {ratio:g} | {R_I / ratio:.3g} | {l_c * ratio / R_I:.3g} | {scene.n} | {onset_text} | "
               f"{fe.V_star:.3f} | {error} | " + " | ".join(cells) +
-              f" | {balance:.1e} | {time.perf_counter() - t:.0f} |", flush=True)
+              f" | {balance:.1e} | {len(scene.snaps)} | {time.perf_counter() - t:.0f} |", flush=True)
         for r in rows:
             print(f"    V {r[0]:.4g} p/mu {r[1]:.4f} max s {r[2]:.3f} r_b {r[3]:.4f} "
                   f"(FE {float(np.interp(math.log(r[0]), np.log(fe_V), fe_rb)):.4f})", flush=True)
@@ -279,7 +283,7 @@ def main(argv=None):
     parser.add_argument("--finite-ratios", default="1.25,2,4,8")
     parser.add_argument("--debond-ratios", default="2,3,4")
     parser.add_argument("--debond-box", type=float, default=4.0)
-    parser.add_argument("--debond-volumes", default="4,5,6,8")
+    parser.add_argument("--debond-volumes", default="0.6,0.8,1")
     args = parser.parse_args(argv)
     parts = args.part.split(",")
     if "linear" in parts:
