@@ -190,3 +190,25 @@ def test_bad_interface_input_raises_value_error():
         GelBlister(interface="glue")
     with pytest.raises(ValueError, match="sigma_max"):
         GelBlister(interface="cohesive")
+
+
+def test_debonding_path_breaks_sites_irreversibly_and_balances_the_work():
+    # M = 100, l_c = r_i (the benchmark's law) on a small box: the front leaves the defect, no
+    # site's history falls, the broken area has dissipated Gamma per area, and the work of the
+    # pressure is the stored plus dissipated energy up to what switching the pressure on at newly
+    # broken sites between steps releases: never negative (no energy created), measured 0.114 of
+    # the work at V = 0.7 r_i^3 (the breaks here are small snaps: the pressure, 0.3 mu, is well
+    # above sigma_max when a site opens)
+    gamma = 3 * MU * R_I / (200 * math.pi)
+    scene = GelBlister(r_i=R_I, spacing=2.5, E=E, box_width=3.0, box_height=3.0,
+                       interface="cohesive", sigma_max=0.1128 * MU, Gamma=gamma)
+    history = []
+    for V in (0.3, 0.5, 0.7):
+        scene.advance(V * R_I ** 3, snaps=True)
+        history.append(scene.kappa.copy())
+    assert np.all(np.diff(history, axis=0) >= 0.0)
+    assert scene.front() > R_I and scene.broken_area() > 0
+    _, dissipated = scene.interface_energies()
+    assert dissipated >= gamma * scene.broken_area() * (1 - 1e-12)
+    balance = (scene.work - scene.stored_energy()) / scene.work
+    assert 0.0 <= balance < 0.2
