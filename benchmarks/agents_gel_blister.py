@@ -212,8 +212,10 @@ def lattice_debond(ratio, box, volumes, params, max_step_ratio=1.1):
         except RuntimeError:
             stopped = scene.volume() / R_I ** 3
             break
-        rows.append((V, scene.pressure / MU, scene.opened_fraction(), scene.front() / R_I, scene.work,
-                     scene.stored_energy(), scene.interface_energies()[1]))
+        # the volume reached: a site that breaks adds its uplift to V, which can pass the target
+        rows.append((scene.volume() / R_I ** 3, scene.pressure / MU, scene.opened_fraction(),
+                     scene.front() / R_I, scene.work, scene.stored_energy(),
+                     scene.interface_energies()[1]))
     return rows, scene, stopped
 
 
@@ -257,10 +259,11 @@ def part_debond(ratios, box, volumes):
         onset = first_crossing(V_lat, [r[2] for r in rows])
         cells = []
         for V in volumes:
-            if V not in V_lat:
+            if V > V_lat[-1]:
                 cells.append("stopped | ")
                 continue
-            r_lat = rows[V_lat.index(V)][3]
+            # r_b at V from the states reached, linear in ln V between them
+            r_lat = float(np.interp(math.log(V), np.log(V_lat), [r[3] for r in rows]))
             r_fe = float(np.interp(math.log(V), np.log(fe_V), fe_rb))
             cells.append(f"{r_lat:.3f} ({r_fe:.3f}) | {r_lat / r_fe - 1:+.1%}")
         last = rows[-1]
