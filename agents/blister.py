@@ -84,6 +84,7 @@ from agents.gel import lattice_springs, spring_constant, spring_forces, springs_
 from agents.params import AgentParams
 from agents.substrate import gel_glass_bond, gel_glass_repulsion
 from biofilm import validate
+from biofilm.errors import SolverError
 
 __all__ = ["GelBlister", "BlisterState", "gel_blister", "disc_cell_areas"]
 
@@ -303,7 +304,11 @@ def _opened_volume(x, anchor, radial, area, kappa_hist, delta_c, beta, grad, blo
 
 def minres_solve(operator, rhs, preconditioner, tol, max_iter, callback=None):
     """scipy's MINRES to a residual ``tol`` relative to |rhs|: the one place that knows its keyword
-    (``tol`` up to scipy 1.11, Debian 12's 1.10; ``rtol`` from 1.12, Debian 13's 1.15)."""
+    (``tol`` up to scipy 1.11, Debian 12's 1.10; ``rtol`` from 1.12, Debian 13's 1.15).
+
+    A solve that stops at ``max_iter`` is returned as it is: it is the inner solve of an inexact
+    Newton method whose convergence test (the force balance and the volume, :meth:`GelBlister.solve_volume`)
+    is what accepts a state."""
     import inspect
 
     from scipy.sparse.linalg import minres
@@ -636,7 +641,8 @@ class GelBlister:
         :meth:`solve_volume` with the viscosity c (default 0.01 k, k the lattice spring), each from the
         last, until one moves no particle by more than 1e-6 a, then a plain solve. c is raised
         fourfold when a pseudo-step fails. Returns the pseudo-steps; the energy the snap releases is
-        what the work then exceeds the stored energy by. Raises RuntimeError if it does not settle.
+        what the work then exceeds the stored energy by. Raises SolverError (a RuntimeError) if it does
+        not settle.
         """
         c = 0.01 * self.k if viscosity is None else viscosity
         for step in range(max_steps):
@@ -649,13 +655,13 @@ class GelBlister:
                 ok, _ = self.solve_volume(V_target, **newton)
                 if ok:
                     return step + 1
-        raise RuntimeError(f"relax_volume: no equilibrium at V = {V_target:.6g} um^3")
+        raise SolverError(f"relax_volume: no equilibrium at V = {V_target:.6g} um^3")
 
     def advance(self, V_target, max_step_ratio=1.1, max_cutbacks=12, snaps=False, **newton):
         """Walk from the current volume to ``V_target`` in volume steps of at most ``max_step_ratio``
         (halved on a failed Newton solve, at most ``max_cutbacks`` times in all, grown by half after a
         converged one); the history is updated after each converged step (:meth:`accept_step`).
-        Returns the Newton iterations; when the cutbacks run out it raises RuntimeError, or with
+        Returns the Newton iterations; when the cutbacks run out it raises SolverError, or with
         ``snaps`` crosses the snap-through by :meth:`relax_volume` to 1 % past the last volume and
         appends (V, energy released) to :attr:`snaps`."""
         self._p_before = getattr(self, "_p_before", self.pressure)
@@ -676,7 +682,7 @@ class GelBlister:
             cutbacks += 1
             if cutbacks > max_cutbacks or ratio - 1.0 < 1e-6:
                 if not snaps:
-                    raise RuntimeError(f"the gel blister did not converge past V = {V_now:.6g} um^3 "
+                    raise SolverError(f"the gel blister did not converge past V = {V_now:.6g} um^3 "
                                        f"toward {step:.6g}")
                 # a snap-through: cross it by pseudo-time at 1 % past the last volume
                 step = min(V_target, V_now * 1.01)
@@ -836,7 +842,7 @@ def gel_blister(pressures, r_i=None, spacing=None, E=None, box_width=4.0, box_he
 
     Builds :class:`GelBlister` (module docstring: the scene, the load and the strong form) and relaxes
     it at the pressures in the given order, each from the previous solution. Returns the list of
-    :class:`BlisterState`; raises RuntimeError if a relaxation does not reach ``gtol``.
+    :class:`BlisterState`; raises SolverError (a RuntimeError) if a relaxation does not reach ``gtol``.
     """
     scene = GelBlister(r_i=r_i, spacing=spacing, E=E, box_width=box_width, box_height=box_height,
                        load=load)
@@ -844,7 +850,7 @@ def gel_blister(pressures, r_i=None, spacing=None, E=None, box_width=4.0, box_he
     for p in np.atleast_1d(np.asarray(pressures, dtype=float)):
         state = scene.relax(float(p), gtol=gtol)
         if not state.converged:
-            raise RuntimeError(f"the gel blister did not relax at p = {p:g} Pa: largest force "
+            raise SolverError(f"the gel blister did not relax at p = {p:g} Pa: largest force "
                                f"{state.residual:.3g} pN after {state.iterations} iterations")
         states.append(state)
     return states
