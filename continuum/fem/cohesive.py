@@ -745,8 +745,8 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
       ("continuous"). Beyond V* = 50 (M below about 0.06) the bulb grows past the size at which
       Taylor-Hood stops Newton at the defect edge; between, Taylor-Hood Newton cycled at the crack
       front of the lens, one base node of the process zone taking corrections of 0.1 - 0.7 r_i
-      (M = 1 to V = 1e3, 2026-12-23: 111 failed solves to V = 133 and a stop at V = 204 with
-      Taylor-Hood, 7 to V = 133 with dg0).
+      (M = 1, 2026-12-23: 111 failed solves to V = 133 and a stop at V = 204 with Taylor-Hood;
+      with dg0 and the volume projections on, 7 to V = 133 and past V = 237).
     * opened = "energy" where 1 < V* <= 50 (M from about 0.066 to 2: Taylor-Hood paths that leave a
       cavitated bulb), else "damage". The secant damage chi = s (2 - s) makes the cavity volume's
       gradient jump where a node switches between loading and unloading, and on the way out of a
