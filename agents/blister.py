@@ -188,6 +188,13 @@ def cohesive_site(u_n, u_t, kappa_hist, sigma_max, delta_c, beta):
 
 
 @nb.njit(cache=True)
+def site_opening(x, anchor, radial, i):
+    """(u_t, u_n) of site i: its radial slip (along the reference radial direction) and its lift-off."""
+    u_t = (x[i, 0] - anchor[i, 0]) * radial[i, 0] + (x[i, 1] - anchor[i, 1]) * radial[i, 1]
+    return u_t, x[i, 2] - anchor[i, 2]
+
+
+@nb.njit(cache=True)
 def _cohesive_terms(x, anchor, radial, area, kappa_hist, sigma_max, delta_c, beta, out, blocks,
                     secant):
     """Add the interface forces to ``out`` (and, if ``blocks`` has rows, each site's 3-by-3 Hessian
@@ -199,8 +206,7 @@ def _cohesive_terms(x, anchor, radial, area, kappa_hist, sigma_max, delta_c, bet
         if area[i] <= 0.0:
             continue
         ex, ey = radial[i, 0], radial[i, 1]
-        u_t = (x[i, 0] - anchor[i, 0]) * ex + (x[i, 1] - anchor[i, 1]) * ey
-        u_n = x[i, 2] - anchor[i, 2]
+        u_t, u_n = site_opening(x, anchor, radial, i)
         psi, d, kappa, t_n, t_t, h_nn, h_nt, h_tt = cohesive_site(u_n, u_t, kappa_hist[i], sigma_max,
                                                                   delta_c, beta)
         A = area[i]
@@ -234,8 +240,8 @@ def _opening_history(x, anchor, radial, area, kappa_hist, beta):
     for i in range(x.shape[0]):
         if area[i] <= 0.0:
             continue
-        u_t = (x[i, 0] - anchor[i, 0]) * radial[i, 0] + (x[i, 1] - anchor[i, 1]) * radial[i, 1]
-        n = max(x[i, 2] - anchor[i, 2], 0.0)
+        u_t, u_n = site_opening(x, anchor, radial, i)
+        n = max(u_n, 0.0)
         out[i] = max(out[i], math.sqrt(n * n + beta * beta * u_t * u_t))
     return out
 
@@ -267,8 +273,7 @@ def _opened_volume(x, anchor, radial, area, kappa_hist, delta_c, beta, grad, blo
         if area[i] <= 0.0:
             continue
         ex, ey = radial[i, 0], radial[i, 1]
-        u_t = (x[i, 0] - anchor[i, 0]) * ex + (x[i, 1] - anchor[i, 1]) * ey
-        u_n = x[i, 2] - anchor[i, 2]
+        u_t, u_n = site_opening(x, anchor, radial, i)
         n = max(u_n, 0.0)
         lam = math.sqrt(n * n + beta * beta * u_t * u_t)
         loading = lam >= kappa_hist[i] and lam > 0.0 and not broken
