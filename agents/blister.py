@@ -73,6 +73,7 @@ which a site has broken.
 Units as in :mod:`agents.params`: um, pN, Pa = pN/um^2; V in um^3.
 """
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -314,14 +315,21 @@ def minres_solve(operator, rhs, preconditioner, tol, max_iter, callback=None):
     A solve that stops at ``max_iter`` is returned as it is: it is the inner solve of an inexact
     Newton method whose convergence test (the force balance and the volume, :meth:`GelBlister.solve_volume`)
     is what accepts a state."""
+    from scipy.sparse.linalg import minres
+
+    solution, _info = minres(operator, rhs, M=preconditioner, maxiter=max_iter, callback=callback,
+                             **{_minres_tolerance_keyword(): tol})
+    return solution
+
+
+@functools.cache
+def _minres_tolerance_keyword():
+    """``rtol`` where scipy's minres takes it, else ``tol``; looked up once, not per solve."""
     import inspect
 
     from scipy.sparse.linalg import minres
 
-    key = "rtol" if "rtol" in inspect.signature(minres).parameters else "tol"
-    solution, _info = minres(operator, rhs, M=preconditioner, maxiter=max_iter, callback=callback,
-                             **{key: tol})
-    return solution
+    return "rtol" if "rtol" in inspect.signature(minres).parameters else "tol"
 
 
 @dataclass

@@ -45,13 +45,13 @@ DEFAULT_SIGMA_MAX = 1.0  # units of mu; the default strength at M = SIGMA_REFERE
 # length l_c = E* Gamma / sigma_max^2 at its value for M = 10, sigma_max = mu (0.19 r_i at nu = 1/2),
 # the path whose accuracy docs/cohesive.md measures (default_settings).
 SIGMA_REFERENCE_M = 10.0
-# Taylor-Hood stops Newton at the defect edge under large bulbs (cavitation beyond V ~ 50;
-# docs/cohesive.md): beyond this onset volume of the energy model the opened indicator is "damage"
-# again (default_settings).
-DG0_ONSET_VOLUME = 50.0
-# Above this onset volume of the energy model the default pressure space is dg0 and, up to
-# DG0_ONSET_VOLUME, the default opened indicator "energy" (default_settings).
-ENERGY_OPENED_ONSET = 1.0
+# Onset volumes V* of the energy model (continuum.model.growth.onset_volume) that split the defaults
+# (default_settings). Beyond BULB_ONSET_VOLUME (M below about 2) a path leaves a cavitated bulb:
+# the default pressure space is dg0 and the opened indicator "energy". Beyond LARGE_BULB_ONSET_VOLUME
+# (M below about 0.06) the bulb grows past the size at which Taylor-Hood stops Newton at the defect
+# edge (docs/cohesive.md) and the opened indicator is "damage" again.
+BULB_ONSET_VOLUME = 1.0
+LARGE_BULB_ONSET_VOLUME = 50.0
 DEFAULT_LEVEL = 0
 # Base cell size at level 0: min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH), halved per level.
 # Measured (M = 10, sigma_max = mu, to V = 1e3; docs/benchmarks.md): r_b of l_c / 2.5 differs from
@@ -764,7 +764,7 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
         defaulted.append("sigma_max")
     sigma_max = validate.positive("sigma_max", sigma_max)
     if pressure is None:
-        pressure = "dg0" if onset_volume(M) > ENERGY_OPENED_ONSET else "continuous"
+        pressure = "dg0" if onset_volume(M) > BULB_ONSET_VOLUME else "continuous"
         defaulted.append("pressure")
     if h_min is None:
         level = validate.integer("level", level, minimum=0)
@@ -772,7 +772,8 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
         h_min = min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH) / 2.0**level
         defaulted.append("h_min")
     if opened is None:
-        opened = "energy" if ENERGY_OPENED_ONSET < onset_volume(M) <= DG0_ONSET_VOLUME else "damage"
+        opened = ("energy" if BULB_ONSET_VOLUME < onset_volume(M) <= LARGE_BULB_ONSET_VOLUME
+                  else "damage")
         defaulted.append("opened")
     opened = validate.choice("opened", opened, OPENED)
     return {"sigma_max": sigma_max, "pressure": pressure, "h_min": h_min, "opened": opened,
