@@ -22,7 +22,8 @@ def configure(parser):
     parser.add_argument("--V-max", type=float, default=1e3, help="final volume / r_i^3 (default 1e3)")
     parser.add_argument("--sigma-max", type=float, default=None,
                         help=f"interface strength / mu (default {DEFAULT_SIGMA_MAX:g} sqrt(10/M): "
-                             "the cohesive length of M = 10 at strength mu, 0.19 r_i, at every M)")
+                             "the cohesive length of M = 10 at strength mu, 0.19 r_i; 0.4 of that "
+                             "where the path leaves a bulb, M ~ 0.066-2: l_c = 1.19 r_i)")
     parser.add_argument("--nu", type=float, default=0.5, help="Poisson ratio (default 0.5)")
     parser.add_argument("--level", type=int, default=DEFAULT_LEVEL,
                         help=f"mesh level: base cells min(0.08, l_c/2.5) / 2^level (default {DEFAULT_LEVEL})")

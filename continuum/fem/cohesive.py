@@ -52,6 +52,15 @@ SIGMA_REFERENCE_M = 10.0
 # edge (docs/cohesive.md) and the opened indicator is "damage" again.
 BULB_ONSET_VOLUME = 1.0
 LARGE_BULB_ONSET_VOLUME = 50.0
+# Between the two the default strength is this fraction of DEFAULT_SIGMA_MAX sqrt(SIGMA_REFERENCE_M
+# / M): l_c = 0.19 / 0.4^2 = 1.19 r_i. Measured (V = 1e3, level 0, serial, 2-core VM, 2026-12-23):
+# with the full strength (l_c = 0.19 r_i) M = 0.1 stopped at V = 761.6 and M = 1 at V = 471.3
+# (Newton cycling at the front, neither relax_to nor a step over crossing); at level 1 M = 0.1
+# stopped earlier (V = 482.7), so finer cells do not cure it, a longer process zone does. At half
+# strength M = 1 ran with no failed solve (21 s) and M = 0.1 stopped at V = 980.8; at 0.4 M = 0.1
+# ran with no failed solve (24 s, r_b(1e3) 5.7 % below the energy model against 3.4 % at 0.5
+# with the cycle retry, which needed 58 failed solves and two snap crossings).
+BULB_STRENGTH_FACTOR = 0.4
 DEFAULT_LEVEL = 0
 # Base cell size at level 0: min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH), halved per level.
 # Measured (M = 10, sigma_max = mu, to V = 1e3; docs/benchmarks.md): r_b of l_c / 2.5 differs from
@@ -740,6 +749,11 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
       V*, so an interface of strength mu would fail by strength (and its l_c = 191 r_i at M = 0.01
       would be no crack at all) where the model says it holds. At M = 0.01 the default is 31.6 mu,
       ten times that pressure, and the base cells stay l_c / 2.5 = 0.076 r_i at level 0.
+      Where 1 < V* <= 50 (M from about 0.066 to 2: paths that leave a cavitated bulb and then
+      delaminate) the strength is BULB_STRENGTH_FACTOR = 0.4 of that (l_c = 1.19 r_i, base cells
+      H_LEVEL0 = 0.08 r_i): with l_c = 0.19 r_i Newton cycled at the front of the lens and M = 0.1
+      and 1 stopped before V = 1e3 (at any level); with the longer process zone both run to 1e3
+      without a failed solve, r_b a few percent below the energy model (docs/cohesive.md).
     * pressure = dg0 where the energy model's onset V* (continuum.model.growth.onset_volume) lies
       beyond V = 1 (M below about 2: paths that leave a cavitated bulb), else Taylor-Hood
       ("continuous"). Beyond V* = 50 (M below about 0.06) the bulb grows past the size at which
@@ -759,8 +773,10 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
 
     M = validate.positive("M", M)
     defaulted = []
+    bulb = BULB_ONSET_VOLUME < onset_volume(M) <= LARGE_BULB_ONSET_VOLUME
     if sigma_max is None:
-        sigma_max = DEFAULT_SIGMA_MAX * math.sqrt(SIGMA_REFERENCE_M / M)
+        sigma_max = (DEFAULT_SIGMA_MAX * math.sqrt(SIGMA_REFERENCE_M / M)
+                     * (BULB_STRENGTH_FACTOR if bulb else 1.0))
         defaulted.append("sigma_max")
     sigma_max = validate.positive("sigma_max", sigma_max)
     if pressure is None:
@@ -772,8 +788,7 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
         h_min = min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH) / 2.0**level
         defaulted.append("h_min")
     if opened is None:
-        opened = ("energy" if BULB_ONSET_VOLUME < onset_volume(M) <= LARGE_BULB_ONSET_VOLUME
-                  else "damage")
+        opened = "energy" if bulb else "damage"
         defaulted.append("opened")
     opened = validate.choice("opened", opened, OPENED)
     return {"sigma_max": sigma_max, "pressure": pressure, "h_min": h_min, "opened": opened,

@@ -146,6 +146,12 @@ def test_default_settings_follow_the_regime_of_M():
     # leaves a cavitated bulb (1 < V* <= 50; V* = 24 at M = 0.1); Taylor-Hood from M ~ 2 on.
     assert [default_settings(M)["pressure"] for M in (0.1, 1.0, 3.0)] == ["dg0", "dg0", "continuous"]
     assert 1.0 < default_settings(1.0)["sigma_max"] < default_settings(0.1)["sigma_max"]
+    # ... at 0.4 of the M = 10 rule's strength there: a process zone 1 / 0.4^2 longer, on cells of
+    # H_LEVEL0 = 0.08 r_i
+    bulb = default_settings(0.1)
+    assert cohesive_length(fracture_energy(0.1), bulb["sigma_max"]) == pytest.approx(l_ref / 0.16,
+                                                                                     rel=1e-12)
+    assert bulb["h_min"] == pytest.approx(0.08, rel=1e-12)
     assert [default_settings(M)["opened"] for M in (0.01, 0.1, 1.0, 3.0, 10.0, 100.0)] == [
         "damage", "energy", "energy", "damage", "damage", "damage"]
     # Whatever the caller sets is kept.
@@ -170,6 +176,26 @@ def test_cli_small_M_cavitates_with_the_defaults(run_cli, tmp_path):
     assert summary["max_energy_balance_error"] < 1e-3
     assert summary["jumps_stepped_over"] == [] and summary["snaps_crossed"] == []
     assert summary["newton_cycles_accepted"] == 0
+
+
+@pytest.mark.slow
+def test_lens_after_a_bulb_runs_to_the_end_with_the_defaults():
+    # M = 0.1: a cavitated bulb to V ~ 30, then a lens. With l_c = 0.19 r_i Newton cycled at the
+    # front and the path stopped at V = 761.6 (exit 3); the default strength of the bulb range
+    # (l_c = 1.19 r_i) must carry it to V = 1e3 without one failed solve or snap crossing, on the
+    # delamination branch of the energy model (r_b 5.7 % below it at V = 1e3 when measured; the
+    # gap is O(l_c / r_b)), its exponent over the last decade near the model's (0.505 there, on its
+    # way down to 2/5; the cohesive path, which left the edge later, 0.557 when measured).
+    result = delaminate(0.1, 1e3)
+    assert result.newton_failures == 0 and result.snaps == [] and result.cycled == []
+    from continuum.model.growth import quasi_static_radius
+
+    r_model = quasi_static_radius(1e3, 0.1)
+    assert 0.9 * r_model < result.samples[-1].r_b < r_model
+    model_slope = math.log(r_model / quasi_static_radius(1e2, 0.1)) / math.log(10.0)
+    assert abs(result.slope(1.0) - model_slope) < 0.08
+    assert result.regime()[0] == "delamination"
+    assert max(abs(s.energy_balance_error) for s in result.samples if s.work > 0) < 1e-2
 
 
 def test_cli_explicit_settings_override_the_defaults(run_cli, tmp_path):
