@@ -326,13 +326,13 @@ def test_cli_writes_all_of_its_files_or_none(run_cli, tmp_path):
 
 
 def test_energy_opened_indicator_default_at_intermediate_M():
-    # M = 1 (onset V* = 1.6: a bulb that delaminates) takes opened = "energy" by default: the C1
-    # cavity volume chi = psi / Gamma. Against the secant damage chi on the same short path the front
-    # must agree to the spread of the indicators (damage against softening: 0.8 % at M = 10, V = 3;
-    # measured here r_b(4) = 1.4189 against 1.4186), and the energy balance must close as well
-    # (1.5e-3 at most, damage 1.3e-3).
-    energy = delaminate(1.0, 4.0, per_decade=4)
-    damage = delaminate(1.0, 4.0, per_decade=4, opened="damage")
+    # M = 1 (onset V* = 1.6 in the energy model, 6.1 at the default strength: a bulb that
+    # delaminates) takes opened = "energy" by default: the C1 cavity volume chi = psi / Gamma.
+    # Against the secant damage chi on the same short path the front must agree to the spread of the
+    # indicators (damage against softening: 0.8 % at M = 10, V = 3; measured here r_b(10) = 1.4477
+    # against 1.4368), and the energy balance must close as well (2.9e-4 at most, damage 5.6e-4).
+    energy = delaminate(1.0, 10.0, per_decade=4)
+    damage = delaminate(1.0, 10.0, per_decade=4, opened="damage")
     assert energy.opened == "energy" and energy.defaults["opened"] == "energy"
     assert energy.samples[-1].r_b > 1.2
     assert energy.samples[-1].r_b == pytest.approx(damage.samples[-1].r_b, rel=0.02)
