@@ -27,8 +27,9 @@ of a sharp front is eq. (12) discretised in time.
 Code. :func:`continuum.fem.cohesive.delaminate` with ``H`` and the defaults chosen from M
 (:func:`continuum.fem.cohesive.default_settings`: sigma_max = sqrt(10 / M) mu, a process zone
 l_c = 0.19 r_i, except 0.4 of that strength, l_c = 1.19 r_i, at the M ~ 0.066-2 that leave a
-bulb); :func:`continuum.model.growth.integrate` gives eq. (14) at the same (H, M) on the shipped table. The points are those of a :func:`biofilm.sweep.run_sweep` sweep (a record
-each under ``--out-dir``/points/, reused by a rerun). ``--nu-check`` adds nu = 0.45 and 0.49 at three
+bulb); :func:`continuum.model.growth.integrate` gives eq. (14) at the same (H, M) on the shipped
+table. The points are those of a :func:`biofilm.sweep.run_sweep` sweep (a record each under
+``--out-dir``/points/, reused by a rerun). ``--nu-check`` adds nu = 0.45 and 0.49 at three
 of the points (the stability sweep of the defaults).
 
 ``--quick``: (M, H) = (0.01, 1e-3) and (10, 10) to V = 3 (tests). Writes ``summary.json``, ``points.csv`` and
