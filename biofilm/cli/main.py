@@ -188,19 +188,34 @@ def _stdout_to_stderr(json_mode):
 
 def _run_recording(module, args):
     """``module.run(args)`` with fd 1 on stderr; returns (result, RangeWarning messages)."""
+    failure, result = None, None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", RangeWarning)
-        with _stdout_to_stderr(getattr(args, "json", False)):
-            result = module.run(args)
+        try:
+            with _stdout_to_stderr(getattr(args, "json", False)):
+                result = module.run(args)
+        except SolverError as exc:
+            failure = exc
+    # (read once the recording has ended: showing another warning inside it would append to it)
+    messages = _range_messages(caught)
+    if failure is not None:
+        failure.range_warnings = messages  # main says them before the error line
+        raise failure
+    return result, messages
+
+
+def _range_messages(caught):
+    """The distinct first lines of the RangeWarnings among ``caught``; any other warning is shown
+    as Python would have shown it."""
     messages = []
     for w in caught:
         if issubclass(w.category, RangeWarning):
             text = _first_line(w.message)
             if text not in messages:
                 messages.append(text)
-        else:  # any other warning is shown as Python would have shown it
+        else:
             warnings.showwarning(w.message, w.category, w.filename, w.lineno)
-    return result, messages
+    return messages
 
 
 def main(argv=None):
@@ -224,7 +239,10 @@ def main(argv=None):
         return 130
     except SolverError as exc:
         # A computation that stopped at a cap or did not converge after its own recovery: not bad
-        # input, so its own status; the failing step and residual history follow the error line.
+        # input, so its own status; the failing step and residual history follow the error line,
+        # a range warning that foretold the stop precedes it.
+        for text in getattr(exc, "range_warnings", ()):
+            _say(f"warning: {text}")
         _say(f"error: solver failed: {_first_line(exc)}")
         if isinstance(exc, ConvergenceError) and (exc.history or exc.step is not None):
             _say(json.dumps(jsonable({"step": exc.step, "history": exc.history})))

@@ -38,7 +38,7 @@ from meshes.interface import AXIS, DEFECT, INTERFACE, interface_msh
 # The law's names used by callers of this module (fracture_energy, OPENED) stay importable here.
 __all__ = ["OPENED", "fracture_energy", "cohesive_length", "critical_opening", "CubicLaw",
            "CohesiveBlister", "Sample", "volume_path", "crossing_volume", "trajectory", "default_fine_radius",
-           "default_settings", "Delamination", "delaminate"]
+           "default_settings", "warn_late_onset", "Delamination", "delaminate"]
 
 DEFAULT_SIGMA_MAX = 1.0  # units of mu; the default strength at M = SIGMA_REFERENCE_M (default_settings)
 # The default strength is DEFAULT_SIGMA_MAX sqrt(SIGMA_REFERENCE_M / M), which holds the cohesive
@@ -795,6 +795,28 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
             "defaulted": defaulted}
 
 
+def warn_late_onset(M, V_max):
+    """Warn (:class:`biofilm.validate.RangeWarning`) when the path would delaminate out of a large
+    bulb: the energy model's onset V* beyond LARGE_BULB_ONSET_VOLUME and below V_max (M ~ 0.013 -
+    0.066 for V_max = 1e3). No setting measured there reaches V = 1e3 (2026-12-23, 2-core VM, level
+    0): M = 0.03 stops (exit 3) at V = 248.9 with the defaults, at 544.5 with opened "energy", and
+    earlier with a weaker interface (strength 12.8 mu: V = 10.4; 7.3 mu: 71.8 with "damage", 16.2
+    with "energy"). Returns True if it warned."""
+    from continuum.model.growth import onset_volume
+
+    V_star = onset_volume(M)
+    if not LARGE_BULB_ONSET_VOLUME < V_star < V_max:
+        return False
+    import warnings
+
+    warnings.warn(validate.RangeWarning(
+        f"M = {M:g}: the energy model's onset V* = {V_star:.3g} lies between "
+        f"{LARGE_BULB_ONSET_VOLUME:g} and --V-max: a large cavitated bulb that then delaminates, "
+        "where the cohesive paths measured stop with exit 3 (M = 0.03 at V = 249); a --V-max below "
+        "V* keeps the path on the cavitation branch that runs"), stacklevel=2)
+    return True
+
+
 def default_fine_radius(M, V_max, sigma_max, nu=0.5, H=0.0):
     """A bound on the front's reach: 1.25 r_b of the energy model at V_max plus room for the process
     zone (2 l_c, at most r_b) and 0.5 r_i. With friction (H > 0) r_b is eq. (14)'s at the same H,
@@ -1014,6 +1036,7 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened=Non
     sigma_max, pressure, opened = chosen["sigma_max"], chosen["pressure"], chosen["opened"]
     defaults = {name: chosen[name] for name in chosen["defaulted"]}
     V_max = validate.positive("V_max", V_max)
+    warn_late_onset(M, V_max)
     if not 1.0 < max_step_ratio <= 4.0:
         raise ValueError(f"max_step_ratio must lie in (1, 4], got {max_step_ratio!r}")
     per_decade = validate.integer("per_decade", per_decade, minimum=1)

@@ -359,3 +359,41 @@ def test_agents_errors_name_the_option_as_typed(run_cli, tmp_path, option, value
     assert code == 2 and out == ""
     assert err.startswith(f"error: {option} ") and err.count("\n") == 1, err
     assert os.listdir(tmp_path) == []
+
+
+def test_a_range_warning_that_foretold_a_solver_stop_is_said_before_the_error(capsys):
+    # A computation that warned (a range where paths are measured to stop) and then stopped: the
+    # warning must not be lost with the result; main says it before the one error line, status 3.
+    import importlib
+    import types
+    import warnings
+
+    from biofilm.errors import ConvergenceError
+
+    cli_main = importlib.import_module("biofilm.cli.main")  # the module, not the entry point
+
+    def run(args):
+        warnings.warn(RangeWarning("outside the measured range"))
+        warnings.warn(RangeWarning("outside the measured range"))  # said once
+        raise ConvergenceError("no equilibrium past V=1")
+
+    with pytest.raises(ConvergenceError) as caught:
+        cli_main._run_recording(types.SimpleNamespace(run=run), types.SimpleNamespace(json=True))
+    assert caught.value.range_warnings == ["outside the measured range"]
+
+
+def test_late_onset_out_of_a_large_bulb_warns_before_computing():
+    # M = 0.03: the energy model's onset V* = 213 lies past the large-bulb bound (50) and below
+    # V_max = 1e3, the range where the cohesive paths measured stop; below V* (cavitation) and at
+    # M = 0.1 or 0.01 (V* = 24, 1.8e3) they run, so nothing is said there.
+    from continuum.fem.cohesive import warn_late_onset
+
+    with pytest.warns(RangeWarning, match="V\\* = 213"):
+        assert warn_late_onset(0.03, 1e3)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RangeWarning)
+        assert not warn_late_onset(0.03, 200.0)
+        assert not warn_late_onset(0.1, 1e3)
+        assert not warn_late_onset(0.01, 1e3)
