@@ -32,7 +32,8 @@ def configure(parser):
                              "energy model's onset V* lies in (1, 50], i.e. M ~ 0.066-2, else damage)")
     parser.add_argument("--pressure", choices=("continuous", "dg0", "dg1"), default=None,
                         help="pressure space: continuous (Taylor-Hood), dg0 or dg1 (default dg0 where "
-                             "the energy model's onset V* lies beyond 1, i.e. M < ~2, else continuous)")
+                             "the energy model's onset V* lies beyond 1, i.e. M < ~2, or H >= 1, "
+                             "else continuous)")
     parser.add_argument("--h-min", type=float, default=None,
                         help="base cell size / r_i, overriding --level (paths on which nothing breaks); "
                              "the values chosen for unset options are in the JSON under \"defaults\"")

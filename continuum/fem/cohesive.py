@@ -61,6 +61,13 @@ LARGE_BULB_ONSET_VOLUME = 50.0
 # ran with no failed solve (24 s, r_b(1e3) 5.7 % below the energy model against 3.4 % at 0.5
 # with the cycle retry, which needed 58 failed solves and two snap crossings).
 BULB_STRENGTH_FACTOR = 0.4
+# From this friction number H on the default pressure space is dg0 at every M (default_settings).
+# Measured (M = 10, level 0, serial, 2-core VM, 2026-12-23; Taylor-Hood in brackets): H = 10 to
+# V = 1e3 completes, r_b = 7.255 against eq. (14)'s 7.189, 375 failed solves, 497 s (stop at
+# V = 62.5); H = 5.6 to V = 394.6 completes, 6.362 against 6.331 (stop at V = 354.7); H = 100
+# completes, 3.915 against 3.785 (3.905), 109 s (82 s); H = 1 stops at V = 244.6 (165.9). At
+# M = 100 both stop: H = 5.6 at V = 278.4 (260.3), H = 100 at 2.51 (6.95).
+FRICTION_DG0_H = 1.0
 DEFAULT_LEVEL = 0
 # Base cell size at level 0: min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH), halved per level.
 # Measured (M = 10, sigma_max = mu, to V = 1e3; docs/benchmarks.md): r_b of l_c / 2.5 differs from
@@ -173,7 +180,7 @@ class CohesiveBlister(Blister):
         # None: the opening scale of the area measure follows the friction force, step by step
         self.friction_opening = (None if friction_opening is None else
                                  validate.in_range("friction_opening", friction_opening, 1.0, 1e3))
-        chosen = default_settings(M, sigma_max=sigma_max, pressure=pressure, opened=opened)
+        chosen = default_settings(M, sigma_max=sigma_max, pressure=pressure, opened=opened, H=self.H)
         sigma_max, pressure, opened = chosen["sigma_max"], chosen["pressure"], chosen["opened"]
         self.law = CubicLaw(fracture_energy(M), validate.positive("sigma_max", sigma_max), beta,
                             DEFAULT_HISTORY_WIDTH if history_width is None else history_width)
@@ -733,7 +740,7 @@ def _step_over(problem, V_from, V_end, factors=STEP_OVER_FACTORS):
 
 
 def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT_LEVEL, nu=0.5,
-                     opened=None):
+                     opened=None, H=0.0):
     """The settings of a path at modulus number M: each one given (not None) is kept, each one left
     None is chosen from M so that every regime of eq. (14) runs. A dict with the keys sigma_max,
     pressure, h_min (h_min None: the level rule of :class:`CohesiveBlister`, whose value is returned
@@ -755,8 +762,9 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
       and 1 stopped before V = 1e3 (at any level); with the longer process zone both run to 1e3
       without a failed solve, r_b a few percent below the energy model (docs/cohesive.md).
     * pressure = dg0 where the energy model's onset V* (continuum.model.growth.onset_volume) lies
-      beyond V = 1 (M below about 2: paths that leave a cavitated bulb), else Taylor-Hood
-      ("continuous"). Beyond V* = 50 (M below about 0.06) the bulb grows past the size at which
+      beyond V = 1 (M below about 2: paths that leave a cavitated bulb) or where the friction
+      number H is at least FRICTION_DG0_H = 1 (strongly friction-limited paths, on which Taylor-Hood
+      stopped at M = 10, H = 5.6 and 10 and dg0 runs to the end), else Taylor-Hood ("continuous"). Beyond V* = 50 (M below about 0.06) the bulb grows past the size at which
       Taylor-Hood stops Newton at the defect edge; between, Taylor-Hood Newton cycled at the crack
       front of the lens, one base node of the process zone taking corrections of 0.1 - 0.7 r_i
       (M = 1, 2026-12-23: 111 failed solves to V = 133 and a stop at V = 204 with Taylor-Hood;
@@ -780,7 +788,8 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
         defaulted.append("sigma_max")
     sigma_max = validate.positive("sigma_max", sigma_max)
     if pressure is None:
-        pressure = "dg0" if onset_volume(M) > BULB_ONSET_VOLUME else "continuous"
+        pressure = ("dg0" if onset_volume(M) > BULB_ONSET_VOLUME or H >= FRICTION_DG0_H
+                    else "continuous")
         defaulted.append("pressure")
     if h_min is None:
         level = validate.integer("level", level, minimum=0)
@@ -1032,7 +1041,7 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened=Non
     """
     M = validate.positive("M", M)
     H = check_friction(H)
-    chosen = default_settings(M, sigma_max, pressure, h_min, level, nu, opened)
+    chosen = default_settings(M, sigma_max, pressure, h_min, level, nu, opened, H)
     sigma_max, pressure, opened = chosen["sigma_max"], chosen["pressure"], chosen["opened"]
     defaults = {name: chosen[name] for name in chosen["defaulted"]}
     V_max = validate.positive("V_max", V_max)

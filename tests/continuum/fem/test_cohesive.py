@@ -145,6 +145,9 @@ def test_default_settings_follow_the_regime_of_M():
     # Intermediate M: stronger than mu, the dg0 pressure and the C1 opened indicator where the path
     # leaves a cavitated bulb (1 < V* <= 50; V* = 24 at M = 0.1); Taylor-Hood from M ~ 2 on.
     assert [default_settings(M)["pressure"] for M in (0.1, 1.0, 3.0)] == ["dg0", "dg0", "continuous"]
+    # ... and dg0 on the strongly friction-limited paths (H >= 1) at every M
+    assert [default_settings(10.0, H=H)["pressure"] for H in (0.0, 0.316, 1.0, 100.0)] == [
+        "continuous", "continuous", "dg0", "dg0"]
     assert 1.0 < default_settings(1.0)["sigma_max"] < default_settings(0.1)["sigma_max"]
     # ... at 0.4 of the M = 10 rule's strength there: a process zone 1 / 0.4^2 longer, on cells of
     # H_LEVEL0 = 0.08 r_i
