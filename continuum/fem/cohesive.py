@@ -19,6 +19,7 @@ function of the current kappa (``opened``: :func:`continuum.fem.cohesive_law.ope
 import dataclasses
 import math
 import time
+import warnings
 
 import numpy as np
 import ufl
@@ -781,15 +782,15 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
 
     M = validate.positive("M", M)
     defaulted = []
-    bulb = BULB_ONSET_VOLUME < onset_volume(M) <= LARGE_BULB_ONSET_VOLUME
+    V_star = onset_volume(M)
+    bulb = BULB_ONSET_VOLUME < V_star <= LARGE_BULB_ONSET_VOLUME
     if sigma_max is None:
         sigma_max = (DEFAULT_SIGMA_MAX * math.sqrt(SIGMA_REFERENCE_M / M)
                      * (BULB_STRENGTH_FACTOR if bulb else 1.0))
         defaulted.append("sigma_max")
     sigma_max = validate.positive("sigma_max", sigma_max)
     if pressure is None:
-        pressure = ("dg0" if onset_volume(M) > BULB_ONSET_VOLUME or H >= FRICTION_DG0_H
-                    else "continuous")
+        pressure = "dg0" if V_star > BULB_ONSET_VOLUME or H >= FRICTION_DG0_H else "continuous"
         defaulted.append("pressure")
     if h_min is None:
         level = validate.integer("level", level, minimum=0)
@@ -816,8 +817,6 @@ def warn_late_onset(M, V_max):
     V_star = onset_volume(M)
     if not LARGE_BULB_ONSET_VOLUME < V_star < V_max:
         return False
-    import warnings
-
     warnings.warn(validate.RangeWarning(
         f"M = {M:g}: the energy model's onset V* = {V_star:.3g} lies between "
         f"{LARGE_BULB_ONSET_VOLUME:g} and --V-max: a large cavitated bulb that then delaminates, "
