@@ -325,7 +325,10 @@ class Blister:
         factorisation as preconditioner of GMRES on the current tangent, refactored when GMRES
         needed more than 10 iterations, cut the factorisations from 685 to 249 but cost 6955 GMRES
         iterations (MUMPS's triangular solves, 11-17 ms each against 0.10 s a factorisation), 299 s
-        against 170 s, same r_b to 1e-10.
+        against 170 s, same r_b to 1e-10. Nor a modified Newton (M = 10 to V = 1e3, serial, 2026-12-23):
+        the factorised tangent kept for the next iterate of a solve while the energy error fell tenfold
+        an iterate, else that correction redone with a fresh one, took 105 s (2015 iterations, 16
+        failed solves) against 88 s (1446, 6) with a fresh tangent each iterate.
         """
         self.ksp.setOperators(self.K)
         self.ksp.solve(self.G, self.a)

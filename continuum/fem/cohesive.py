@@ -147,6 +147,13 @@ class CohesiveBlister(Blister):
     # Points of the base that switch between loading and unloading make Newton's convergence
     # linear for a few iterations while the front moves; 25 lets a step finish instead of cutting back.
     max_newton_iterations = 25
+    # Step control of solve_to: a step that moves the front by a cell or more takes 5-7 Newton
+    # iterations, so 4 / 8 (the blister's) left the step where a cutback had put it. Measured (M =
+    # 10, to V = 1e3, serial, two runs side by side on the 2-core VM, 2026-12-23): 6 / 10 took 183
+    # solves and 1446 iterations (6 failed) in 87.6 s against 314, 2062 (11 failed) and 123.4 s for
+    # 4 / 8; 5 / 9 1938 iterations, 8 / 12 1507 (13 failed). r_b equal to 6.6e-7 up to V = 750.
+    step_grow_at_most = 6
+    step_shrink_above = 10
     #: A converged step whose energy gap grows by more than this fraction of the work is a jump.
     #: Measured (level 0, grading 0.5, 2026-12-15): stable steps of the uniform M = 10 path to V = 30
     #: open at most 6.7e-4 (and close up to 1.4e-3); the two jumps of random-Gamma seed 0 (M = 1)
