@@ -69,6 +69,17 @@ BULB_STRENGTH_FACTOR = 0.4
 # completes, 3.915 against 3.785 (3.905), 109 s (82 s); H = 1 stops at V = 244.6 (165.9). At
 # M = 100 both stop: H = 5.6 at V = 278.4 (260.3), H = 100 at 2.51 (6.95).
 FRICTION_DG0_H = 1.0
+# Under basal friction (H > 0) the front cannot jump: friction resists the rate of the debonded area,
+# so a crossing (a snap-through crossed or a jump stepped over) that moves the broken front by more
+# than a base cell and sets free more than this fraction of the work done so far is a path the step
+# has lost, and it stops (ConvergenceError) instead of giving a result. Measured (M = 10, H = 100, to
+# V = 1e3, 2026-12-23): with steps of at most 10 % in V one relax_to crossing at V = 4.16 moved r_b
+# from 1.163 to 1.386 with 0.7 % of the work set free, and a later one at V = 18.2 from 1.65 to 6.33
+# (18.6 mu r_i^3), ending at r_b(1e3) = 6.34 against eq. (14)'s 3.78; on the default paths of the
+# regime diagram the crossings under friction move the front by at most 0.025 r_i (0.4 % of the work at
+# M = 10, H = 5.6) or set free nothing, and the jumps out of a cavitated bulb (up to 9 % of the work
+# at M = 0.1, H = 0.32) leave r_b at r_i.
+FRICTION_CROSSING_RELEASE = 5e-3
 DEFAULT_LEVEL = 0
 # Base cell size at level 0: min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH), halved per level.
 # Measured (M = 10, sigma_max = mu, to V = 1e3; docs/benchmarks.md): r_b of l_c / 2.5 differs from
@@ -230,6 +241,7 @@ class CohesiveBlister(Blister):
         self._last_dV = 0.0
         self._gap = 0.0
         self._last_VP = (0.0, 0.0, None)  # (V, P, dP/dV) of the last step; the rest state is linear
+        self._accepted_front = 1.0  # r_b after the last accepted step (H > 0: check_friction_crossing)
         self.cycled = []  # Newton solves accepted at cycle_tolerances (newton)
         # Every Newton solve that failed (each one a cutback, a refinement or a recovery attempt)
         # and the iterations of all solves, failed ones included: what a path cost.
@@ -451,12 +463,28 @@ class CohesiveBlister(Blister):
                 return False
             if opened > 0.0:
                 self.energy_released += opened
+                r_b = self.front()[0]
                 self.jumps.append({"V": self.V, "dV": self._last_dV, "energy_released": opened,
                                    "fraction_of_work": opened / self.work,
-                                   "r_b": self.front()[0]})
+                                   "r_b_before": self._accepted_front, "r_b": r_b})
                 gap -= opened
+                self.check_friction_crossing(self._accepted_front, r_b, opened)
         self._gap = gap
+        if self.H > 0.0:
+            self._accepted_front = self.front()[0]
         return True
+
+    def check_friction_crossing(self, r_before, r_after, released):
+        """Raise ConvergenceError if, under friction, a crossing moved the front by more than a base
+        cell and set free more than FRICTION_CROSSING_RELEASE of the work (the constant's comment)."""
+        from biofilm.errors import ConvergenceError
+
+        if (self.H > 0.0 and r_after - r_before > self.h_min
+                and released > FRICTION_CROSSING_RELEASE * self.work):
+            raise ConvergenceError(
+                f"the front jumped from r_b = {r_before:.4g} to {r_after:.4g} at V = {self.V:.6g} "
+                f"setting free {100 * released / self.work:.2g} % of the work, which basal friction "
+                f"(H = {self.H:g}) does not allow: the path is lost", step=None)
 
     def snapshot(self):
         return (super().snapshot(), self.kappa.x.array.copy(), self.work, self._last_VP, self._gap,
@@ -710,6 +738,8 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
                 snaps.append({"V": V_jump, "r_b_before": r_before, "r_b_after": r_after,
                               "energy_released": released, "pseudo_steps": pseudo_steps,
                               "crossed_by": "relax_to" if pseudo_steps else "step over"})
+                problem.check_friction_crossing(r_before, r_after, released)
+                problem._accepted_front = r_after
         r_b, zone = problem.front()
         U_e, interface, dissipated = problem.energies()
         sample = Sample(V=float(V), r_b=r_b, process_zone=zone, p=state.p, U_e=U_e,

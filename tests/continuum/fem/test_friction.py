@@ -108,3 +108,41 @@ def test_cli_bad_friction_exit_2(run_cli, tmp_path, value):
     assert code == 2 and out == ""
     assert err.startswith("error: --H must") and err.count("\n") == 1
     assert os.listdir(tmp_path) == []
+
+
+def test_a_front_jump_under_friction_stops_the_path():
+    # Friction resists the rate of the debonded area, so the front cannot jump: a crossing that moves
+    # it by more than a base cell and sets free more than FRICTION_CROSSING_RELEASE of the work is a
+    # lost path (ConvergenceError, exit 3), while the same crossing without friction, one that leaves
+    # the front where it was (a cavitated bulb snapping) or one that sets free little passes.
+    from types import SimpleNamespace
+
+    from biofilm.errors import ConvergenceError
+    from continuum.fem.cohesive import FRICTION_CROSSING_RELEASE, CohesiveBlister
+
+    check = CohesiveBlister.check_friction_crossing
+    state = SimpleNamespace(H=100.0, h_min=0.076, work=10.0, V=4.16)
+    released = 2.0 * FRICTION_CROSSING_RELEASE * state.work
+    with pytest.raises(ConvergenceError, match="front jumped from r_b = 1.163 to 1.386"):
+        check(state, 1.163, 1.386, released)
+    check(state, 1.0, 1.0, released)  # the front stayed
+    check(state, 1.163, 1.163 + 0.5 * state.h_min, released)  # within a cell
+    check(state, 1.163, 1.386, 0.5 * FRICTION_CROSSING_RELEASE * state.work)  # little set free
+    check(SimpleNamespace(H=0.0, h_min=0.076, work=10.0, V=4.16), 1.163, 1.386, released)
+
+
+@pytest.mark.slow
+def test_a_path_that_loses_the_front_under_friction_stops_instead_of_giving_a_result():
+    # Measured (M = 10, H = 100, steps of at most 10 % in V on the output volumes of V_max = 1e3):
+    # relax_to crossed a snap at V = 4.16 that moved r_b from 1.163 to 1.386 with 0.7 % of the work
+    # set free; unchecked, the path went on to r_b(1e3) = 6.34 against eq. (14)'s 3.78.
+    from biofilm.errors import ConvergenceError
+    from continuum.fem.cohesive import (CohesiveBlister, default_fine_radius, default_settings,
+                                        trajectory, volume_path)
+
+    M, H = 10.0, 100.0
+    problem = CohesiveBlister(M, r_fine=default_fine_radius(
+        M, 1000.0, default_settings(M, H=H)["sigma_max"], H=H), H=H)
+    volumes = [v for v in volume_path(1000.0, 1e-2, 8) if v <= 4.3]
+    with pytest.raises(ConvergenceError, match="front jumped"):
+        trajectory(problem, volumes, 1.1, snaps=[], snap_cutbacks=10)
