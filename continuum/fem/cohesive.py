@@ -242,6 +242,7 @@ class CohesiveBlister(Blister):
         self._gap = 0.0
         self._last_VP = (0.0, 0.0, None)  # (V, P, dP/dV) of the last step; the rest state is linear
         self._accepted_front = 1.0  # r_b after the last accepted step (H > 0: check_friction_crossing)
+        self.cautious_steps_from = None  # V from which trajectory fell back to the blister's steps
         self.cycled = []  # Newton solves accepted at cycle_tolerances (newton)
         # Every Newton solve that failed (each one a cutback, a refinement or a recovery attempt)
         # and the iterations of all solves, failed ones included: what a path cost.
@@ -703,43 +704,34 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
     pseudo-steps) crosses it to 1.01 times the last converged volume, or, if it cannot, a plain
     Newton step jumps past it (:func:`_step_over`), and a record (V, r_b before and after, energy
     released, how it was crossed) is appended; otherwise the ConvergenceError propagates.
+
+    With ``snaps`` a list, an output volume that the path cannot reach is tried once more from the
+    last output with the blister's cautious step control (grow after at most 4, shrink after more than
+    8 Newton iterations), kept for the rest of the path; the volume where that began is
+    ``problem.cautious_steps_from``. Measured (2026-12-23): the cohesive step control (6 / 10) takes
+    0.7x the iterations of 4 / 8 on the M = 10 path to V = 1e3, but at M = 10, H = 0.32 it found
+    no equilibrium past V = 331.6, where 4 / 8 had completed.
     """
     from biofilm.errors import ConvergenceError
 
     samples = []
     cutbacks = 10 if snaps is None else snap_cutbacks
     for V in volumes:
-        while True:
-            try:
-                state, _ = problem.solve_to(float(V), max_step_ratio=max_step_ratio,
-                                            max_cutbacks=cutbacks)
-                break
-            except ConvergenceError as exc:
-                if snaps is None or exc.step is None:
-                    raise
-                V_from, V_to = exc.step
-                # Past the last converged volume by 1 % (the failed step may have shrunk to nothing).
-                V_jump = min(V_from * 1.01, float(V)) if V_to >= V_from else V_to
-                r_before, _ = problem.front()
-                gap_before = problem.energy_gap()
-                before = problem.snapshot()
-                try:
-                    pseudo_steps = problem.relax_to(V_jump, max_steps=relax_steps)
-                except ConvergenceError:
-                    problem.restore(before)
-                    V_jump = _step_over(problem, V_from, float(V))
-                    pseudo_steps = 0
-                problem._last_VP = (problem.scalar("volume"), float(problem.P.value), None)
-                problem._log_step = None  # the cutbacks shrank it to the failed step; start afresh
-                r_after, _ = problem.front()
-                released = problem.energy_gap() - gap_before
-                problem.energy_released += released
-                problem._gap = gap_before  # the gap with the crossing's release counted
-                snaps.append({"V": V_jump, "r_b_before": r_before, "r_b_after": r_after,
-                              "energy_released": released, "pseudo_steps": pseudo_steps,
-                              "crossed_by": "relax_to" if pseudo_steps else "step over"})
-                problem.check_friction_crossing(r_before, r_after, released)
-                problem._accepted_front = r_after
+        start = problem.snapshot()
+        crossed = len(snaps) if snaps is not None else 0
+        try:
+            state = _walk_to(problem, float(V), max_step_ratio, cutbacks, snaps, relax_steps)
+        except ConvergenceError:
+            if snaps is None or problem.cautious_steps_from is not None:
+                raise
+            problem.restore(start)
+            del snaps[crossed:]
+            problem.cautious_steps_from = problem.V
+            problem.step_grow_at_most = Blister.step_grow_at_most
+            problem.step_shrink_above = Blister.step_shrink_above
+            problem._log_step = None
+            problem._accepted_front = problem.front()[0]
+            state = _walk_to(problem, float(V), max_step_ratio, cutbacks, snaps, relax_steps)
         r_b, zone = problem.front()
         U_e, interface, dissipated = problem.energies()
         sample = Sample(V=float(V), r_b=r_b, process_zone=zone, p=state.p, U_e=U_e,
@@ -751,6 +743,43 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
         if progress is not None:
             progress(sample)
     return samples
+
+
+def _walk_to(problem, V, max_step_ratio, cutbacks, snaps, relax_steps):
+    """trajectory's walk to one output volume V, snap-throughs crossed (its docstring); the State."""
+    from biofilm.errors import ConvergenceError
+
+    while True:
+        try:
+            state, _ = problem.solve_to(float(V), max_step_ratio=max_step_ratio,
+                                        max_cutbacks=cutbacks)
+            return state
+        except ConvergenceError as exc:
+            if snaps is None or exc.step is None:
+                raise
+            V_from, V_to = exc.step
+            # Past the last converged volume by 1 % (the failed step may have shrunk to nothing).
+            V_jump = min(V_from * 1.01, float(V)) if V_to >= V_from else V_to
+            r_before, _ = problem.front()
+            gap_before = problem.energy_gap()
+            before = problem.snapshot()
+            try:
+                pseudo_steps = problem.relax_to(V_jump, max_steps=relax_steps)
+            except ConvergenceError:
+                problem.restore(before)
+                V_jump = _step_over(problem, V_from, float(V))
+                pseudo_steps = 0
+            problem._last_VP = (problem.scalar("volume"), float(problem.P.value), None)
+            problem._log_step = None  # the cutbacks shrank it to the failed step; start afresh
+            r_after, _ = problem.front()
+            released = problem.energy_gap() - gap_before
+            problem.energy_released += released
+            problem._gap = gap_before  # the gap with the crossing's release counted
+            snaps.append({"V": V_jump, "r_b_before": r_before, "r_b_after": r_after,
+                          "energy_released": released, "pseudo_steps": pseudo_steps,
+                          "crossed_by": "relax_to" if pseudo_steps else "step over"})
+            problem.check_friction_crossing(r_before, r_after, released)
+            problem._accepted_front = r_after
 
 
 def _step_over(problem, V_from, V_end, factors=STEP_OVER_FACTORS):
@@ -913,6 +942,8 @@ class Delamination:
     #: Failed Newton solves (cutbacks, refinements, recovery attempts) and all Newton iterations.
     newton_failures: int = 0
     newton_iterations: int = 0
+    #: The volume from which trajectory took the blister's cautious step control (None: never).
+    cautious_steps_from: float = None
 
     def slope(self, decades=EXPONENT_WINDOW_DECADES):
         """Secant slope d ln r_b / d ln V over the last ``decades`` decades (the whole path if shorter),
@@ -1002,6 +1033,7 @@ class Delamination:
             "jumps_stepped_over": self.jumps, "snaps_crossed": self.snaps,
             "newton_cycles_accepted": len(self.cycled),
             "newton_failures": self.newton_failures, "newton_iterations": self.newton_iterations,
+            "cautious_steps_from": self.cautious_steps_from,
             "energy_released": last.released, "friction_dissipated": last.friction,
             "regime": regime, "friction_fraction": phi, "V_friction": self.friction_onset(),
             "exponent": self.slope(), "exponent_window_decades": EXPONENT_WINDOW_DECADES,
@@ -1104,7 +1136,8 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened=Non
                           pressure=problem.pressure_space, defaults=defaults,
                           snaps=list(snaps or []), cycled=list(problem.cycled), H=H,
                           newton_failures=problem.newton_failures,
-                          newton_iterations=problem.newton_iterations)
+                          newton_iterations=problem.newton_iterations,
+                          cautious_steps_from=problem.cautious_steps_from)
     if problem_out is not None:
         problem_out.append(problem)
     return result

@@ -131,18 +131,40 @@ def test_a_front_jump_under_friction_stops_the_path():
     check(SimpleNamespace(H=0.0, h_min=0.076, work=10.0, V=4.16), 1.163, 1.386, released)
 
 
-@pytest.mark.slow
-def test_a_path_that_loses_the_front_under_friction_stops_instead_of_giving_a_result():
-    # Measured (M = 10, H = 100, steps of at most 10 % in V on the output volumes of V_max = 1e3):
-    # relax_to crossed a snap at V = 4.16 that moved r_b from 1.163 to 1.386 with 0.7 % of the work
-    # set free; unchecked, the path went on to r_b(1e3) = 6.34 against eq. (14)'s 3.78.
-    from biofilm.errors import ConvergenceError
+def _lost_front_path():
+    # Measured (M = 10, H = 100, steps of at most 10 % in V on the output volumes of V_max = 1e3, the
+    # cohesive step control 6 / 10 throughout): relax_to crossed a snap at V = 4.16 that moved r_b from
+    # 1.163 to 1.386 with 0.7 % of the work set free; unchecked, the path went on to r_b(1e3) = 6.34
+    # against eq. (14)'s 3.78.
     from continuum.fem.cohesive import (CohesiveBlister, default_fine_radius, default_settings,
-                                        trajectory, volume_path)
+                                        volume_path)
 
     M, H = 10.0, 100.0
     problem = CohesiveBlister(M, r_fine=default_fine_radius(
         M, 1000.0, default_settings(M, H=H)["sigma_max"], H=H), H=H)
-    volumes = [v for v in volume_path(1000.0, 1e-2, 8) if v <= 4.3]
+    return problem, [v for v in volume_path(1000.0, 1e-2, 8) if v <= 4.3]
+
+
+@pytest.mark.slow
+def test_a_path_that_loses_the_front_under_friction_stops_instead_of_giving_a_result():
+    from biofilm.errors import ConvergenceError
+    from continuum.fem.cohesive import trajectory
+
+    problem, volumes = _lost_front_path()
+    problem.cautious_steps_from = 0.0  # the fallback to cautious steps spent: the guard must stop it
     with pytest.raises(ConvergenceError, match="front jumped"):
         trajectory(problem, volumes, 1.1, snaps=[], snap_cutbacks=10)
+
+
+@pytest.mark.slow
+def test_the_cautious_step_control_recovers_the_lost_path():
+    # The same path with the fallback: from the last output before the stop (V = 3.16) the
+    # blister's 4 / 8 step control follows eq. (14) (measured r_b(4.22) = 1.1667 against 1.1639).
+    from continuum.fem.cohesive import trajectory
+
+    problem, volumes = _lost_front_path()
+    samples = trajectory(problem, volumes, 1.1, snaps=[], snap_cutbacks=10)
+    assert problem.cautious_steps_from == pytest.approx(3.1622776601683795)
+    ode = growth.integrate(100.0, 10.0, samples[-1].V)
+    assert samples[-1].r_b == pytest.approx(ode.r_b[-1], rel=0.01)
+    assert samples[-1].released < 1e-3 * samples[-1].work
