@@ -709,8 +709,10 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
     last output with the blister's cautious step control (grow after at most 4, shrink after more than
     8 Newton iterations), kept for the rest of the path; the volume where that began is
     ``problem.cautious_steps_from``. Measured (2026-12-23): the cohesive step control (6 / 10) takes
-    0.7x the iterations of 4 / 8 on the M = 10 path to V = 1e3, but at M = 10, H = 0.32 it found
-    no equilibrium past V = 331.6, where 4 / 8 had completed.
+    0.7x the iterations of 4 / 8 on the M = 10 path to V = 1e3; at M = 10, H = 100 with steps of at
+    most 10 % in V it lost the front at V = 4.16, where the cautious steps from V = 3.16 follow
+    eq. (14) (r_b(4.22) = 1.1667 against 1.1639), and at M = 100, H = 5.6 they carry the path from
+    V = 94.4 to its end (where the default steps found no equilibrium past V = 115.9).
     """
     from biofilm.errors import ConvergenceError
 
