@@ -73,7 +73,7 @@ FRICTION_DG0_H = 1.0
 # so a crossing (a snap-through crossed or a jump stepped over) that moves the broken front by more
 # than a base cell and sets free more than this fraction of the work done so far is a path the step
 # has lost, and it stops (ConvergenceError) instead of giving a result. Measured (M = 10, H = 100, to
-# V = 1e3, 2026-12-23): with steps of at most 10 % in V one relax_to crossing at V = 4.16 moved r_b
+# V = 1e3, Debian 12, 2026-12-23; the Debian 13 stack's round-off misses that snap): with steps of at most 10 % in V one relax_to crossing at V = 4.16 moved r_b
 # from 1.163 to 1.386 with 0.7 % of the work set free, and a later one at V = 18.2 from 1.65 to 6.33
 # (18.6 mu r_i^3), ending at r_b(1e3) = 6.34 against eq. (14)'s 3.78; on the default paths of the
 # regime diagram the crossings under friction move the front by at most 0.025 r_i (0.4 % of the work at

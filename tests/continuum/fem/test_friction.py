@@ -131,40 +131,35 @@ def test_a_front_jump_under_friction_stops_the_path():
     check(SimpleNamespace(H=0.0, h_min=0.076, work=10.0, V=4.16), 1.163, 1.386, released)
 
 
-def _lost_front_path():
-    # Measured (M = 10, H = 100, steps of at most 10 % in V on the output volumes of V_max = 1e3, the
-    # cohesive step control 6 / 10 throughout): relax_to crossed a snap at V = 4.16 that moved r_b from
-    # 1.163 to 1.386 with 0.7 % of the work set free; unchecked, the path went on to r_b(1e3) = 6.34
-    # against eq. (14)'s 3.78.
-    from continuum.fem.cohesive import (CohesiveBlister, default_fine_radius, default_settings,
-                                        volume_path)
-
-    M, H = 10.0, 100.0
-    problem = CohesiveBlister(M, r_fine=default_fine_radius(
-        M, 1000.0, default_settings(M, H=H)["sigma_max"], H=H), H=H)
-    return problem, [v for v in volume_path(1000.0, 1e-2, 8) if v <= 4.3]
-
-
-@pytest.mark.slow
-def test_a_path_that_loses_the_front_under_friction_stops_instead_of_giving_a_result():
+def test_an_output_the_path_cannot_reach_is_retried_with_cautious_steps(monkeypatch):
+    # One failure at the third output volume (as when Newton finds no equilibrium there): the walk
+    # is redone from the second output with the blister's 4 / 8 step control, and lands on the same
+    # equilibria as the undisturbed path (to the Newton tolerance).
     from biofilm.errors import ConvergenceError
-    from continuum.fem.cohesive import trajectory
+    from continuum.fem import cohesive
+    from continuum.fem.blister import Blister
 
-    problem, volumes = _lost_front_path()
-    problem.cautious_steps_from = 0.0  # the fallback to cautious steps spent: the guard must stop it
-    with pytest.raises(ConvergenceError, match="front jumped"):
-        trajectory(problem, volumes, 1.1, snaps=[], snap_cutbacks=10)
+    volumes = [0.5, 0.8, 1.2, 1.5]
+    plain = cohesive.trajectory(cohesive.CohesiveBlister(10.0, r_fine=3.0, H=1.0), volumes, snaps=[])
+    problem = cohesive.CohesiveBlister(10.0, r_fine=3.0, H=1.0)
+    walk, calls = cohesive._walk_to, []
 
+    def failing_once(problem, V, *args):
+        calls.append(V)
+        if V == volumes[2] and calls.count(V) == 1:
+            walk(problem, V, *args)  # the state moves on before the failure, as it would
+            raise ConvergenceError("no equilibrium (injected)", step=None)
+        return walk(problem, V, *args)
 
-@pytest.mark.slow
-def test_the_cautious_step_control_recovers_the_lost_path():
-    # The same path with the fallback: from the last output before the stop (V = 3.16) the
-    # blister's 4 / 8 step control follows eq. (14) (measured r_b(4.22) = 1.1667 against 1.1639).
-    from continuum.fem.cohesive import trajectory
-
-    problem, volumes = _lost_front_path()
-    samples = trajectory(problem, volumes, 1.1, snaps=[], snap_cutbacks=10)
-    assert problem.cautious_steps_from == pytest.approx(3.1622776601683795)
-    ode = growth.integrate(100.0, 10.0, samples[-1].V)
-    assert samples[-1].r_b == pytest.approx(ode.r_b[-1], rel=0.01)
-    assert samples[-1].released < 1e-3 * samples[-1].work
+    monkeypatch.setattr(cohesive, "_walk_to", failing_once)
+    retried = cohesive.trajectory(problem, volumes, snaps=[])
+    assert problem.cautious_steps_from == volumes[1]
+    assert (problem.step_grow_at_most, problem.step_shrink_above) == (
+        Blister.step_grow_at_most, Blister.step_shrink_above)
+    assert [s.V for s in retried] == volumes
+    for a, b in zip(plain, retried):
+        assert b.r_b == pytest.approx(a.r_b, rel=1e-5) and b.p == pytest.approx(a.p, rel=1e-5)
+    with pytest.raises(ConvergenceError):  # a second failure is not retried
+        monkeypatch.setattr(cohesive, "_walk_to", lambda *a: (_ for _ in ()).throw(
+            ConvergenceError("again", step=None)))
+        cohesive.trajectory(problem, [2.0], snaps=[])
