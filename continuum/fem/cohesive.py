@@ -73,8 +73,8 @@ FRICTION_DG0_H = 1.0
 # so a crossing (a snap-through crossed or a jump stepped over) that moves the broken front by more
 # than a base cell and sets free more than this fraction of the work done so far is a path the step
 # has lost, and it stops (ConvergenceError) instead of giving a result. Measured (M = 10, H = 100, to
-# V = 1e3, Debian 12, 2026-12-23; the Debian 13 stack's round-off misses that snap): with steps of at most 10 % in V one relax_to crossing at V = 4.16 moved r_b
-# from 1.163 to 1.386 with 0.7 % of the work set free, and a later one at V = 18.2 from 1.65 to 6.33
+# V = 1e3, Debian 12, 2026-12-23; the Debian 13 stack's round-off misses that snap): with steps of
+# at most 10 % in V one relax_to crossing at V = 4.16 moved r_b from 1.163 to 1.386 with 0.7 % of the work set free, and a later one at V = 18.2 from 1.65 to 6.33
 # (18.6 mu r_i^3), ending at r_b(1e3) = 6.34 against eq. (14)'s 3.78; on the default paths of the
 # regime diagram the crossings under friction move the front by at most 0.025 r_i (0.4 % of the work at
 # M = 10, H = 5.6) or set free nothing, and the jumps out of a cavitated bulb (up to 9 % of the work
@@ -241,7 +241,7 @@ class CohesiveBlister(Blister):
         self._last_dV = 0.0
         self._gap = 0.0
         self._last_VP = (0.0, 0.0, None)  # (V, P, dP/dV) of the last step; the rest state is linear
-        self._accepted_front = 1.0  # r_b after the last accepted step (H > 0: check_friction_crossing)
+        self._accepted_front = 1.0  # r_b after the last accepted step (jumps, check_friction_crossing)
         self.cautious_steps_from = None  # V from which trajectory fell back to the blister's steps
         self.cycled = []  # Newton solves accepted at cycle_tolerances (newton)
         # Every Newton solve that failed (each one a cutback, a refinement or a recovery attempt)
@@ -471,8 +471,7 @@ class CohesiveBlister(Blister):
                 gap -= opened
                 self.check_friction_crossing(self._accepted_front, r_b, opened)
         self._gap = gap
-        if self.H > 0.0:
-            self._accepted_front = self.front()[0]
+        self._accepted_front = self.front()[0]
         return True
 
     def check_friction_crossing(self, r_before, r_after, released):
@@ -491,12 +490,12 @@ class CohesiveBlister(Blister):
         return (super().snapshot(), self.kappa.x.array.copy(), self.work, self._last_VP, self._gap,
                 self.energy_released, len(self.jumps), len(self.cycled), self._friction_reference,
                 self.friction_dissipated, self._opening_value(), self.area_lag_factor,
-                self.history_rounding_energy)
+                self.history_rounding_energy, self._accepted_front)
 
     def restore(self, snap):
         (base, kappa, self.work, self._last_VP, self._gap, self.energy_released, jumps, cycled,
          self._friction_reference, self.friction_dissipated, opening, self.area_lag_factor,
-         self.history_rounding_energy) = snap
+         self.history_rounding_energy, self._accepted_front) = snap
         if self.H > 0.0:
             self.opening_scale.value = opening
         super().restore(base)
@@ -732,7 +731,6 @@ def trajectory(problem, volumes, max_step_ratio=1.25, progress=None, snaps=None,
             problem.step_grow_at_most = Blister.step_grow_at_most
             problem.step_shrink_above = Blister.step_shrink_above
             problem._log_step = None
-            problem._accepted_front = problem.front()[0]
             state = _walk_to(problem, float(V), max_step_ratio, cutbacks, snaps, relax_steps)
         r_b, zone = problem.front()
         U_e, interface, dissipated = problem.energies()
@@ -833,7 +831,8 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
     * pressure = dg0 where the energy model's onset V* (continuum.model.growth.onset_volume) lies
       beyond V = 1 (M below about 2: paths that leave a cavitated bulb) or where the friction
       number H is at least FRICTION_DG0_H = 1 (strongly friction-limited paths, on which Taylor-Hood
-      stopped at M = 10, H = 5.6 and 10 and dg0 runs to the end), else Taylor-Hood ("continuous"). Beyond V* = 50 (M below about 0.06) the bulb grows past the size at which
+      stopped at M = 10, H = 5.6 and 10 and dg0 runs to the end), else Taylor-Hood ("continuous").
+      Beyond V* = 50 (M below about 0.06) the bulb grows past the size at which
       Taylor-Hood stops Newton at the defect edge; between, Taylor-Hood Newton cycled at the crack
       front of the lens, one base node of the process zone taking corrections of 0.1 - 0.7 r_i
       (M = 1, 2026-12-23: 111 failed solves to V = 133 and a stop at V = 204 with Taylor-Hood;

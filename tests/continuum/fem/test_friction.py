@@ -159,7 +159,9 @@ def test_an_output_the_path_cannot_reach_is_retried_with_cautious_steps(monkeypa
     assert [s.V for s in retried] == volumes
     for a, b in zip(plain, retried):
         assert b.r_b == pytest.approx(a.r_b, rel=1e-5) and b.p == pytest.approx(a.p, rel=1e-5)
-    with pytest.raises(ConvergenceError):  # a second failure is not retried
-        monkeypatch.setattr(cohesive, "_walk_to", lambda *a: (_ for _ in ()).throw(
-            ConvergenceError("again", step=None)))
+    def failing(*args):
+        raise ConvergenceError("again", step=None)
+
+    monkeypatch.setattr(cohesive, "_walk_to", failing)
+    with pytest.raises(ConvergenceError, match="again"):  # a second failure is not retried
         cohesive.trajectory(problem, [2.0], snaps=[])
