@@ -39,7 +39,8 @@ from meshes.interface import AXIS, DEFECT, INTERFACE, interface_msh
 # The law's names used by callers of this module (fracture_energy, OPENED) stay importable here.
 __all__ = ["OPENED", "fracture_energy", "cohesive_length", "critical_opening", "CubicLaw",
            "CohesiveBlister", "Sample", "volume_path", "crossing_volume", "trajectory", "default_fine_radius",
-           "default_settings", "warn_late_onset", "Delamination", "delaminate"]
+           "default_settings", "warn_late_onset", "warn_unresolved_front", "Delamination",
+           "delaminate"]
 
 DEFAULT_SIGMA_MAX = 1.0  # units of mu; the default strength at M = SIGMA_REFERENCE_M (default_settings)
 # The default strength is DEFAULT_SIGMA_MAX sqrt(SIGMA_REFERENCE_M / M), which holds the cohesive
@@ -80,6 +81,12 @@ FRICTION_DG0_H = 1.0
 # M = 10, H = 5.6) or set free nothing, and the jumps out of a cavitated bulb (up to 9 % of the work
 # at M = 0.1, H = 0.32) leave r_b at r_i.
 FRICTION_CROSSING_RELEASE = 5e-3
+# A completed path whose softening zone grew past this many cohesive lengths l_c is not the
+# sharp-front result eq. (14) describes, and delaminate warns (warn_unresolved_front). Measured
+# (the finite-element regime diagram, to V = 394.6, 2026-12-23; docs/cohesive.md): the zone of
+# every default path but one stays within 3.1 l_c (M = 10, H = 100: 0.58 r_i = 3.05 l_c, r_b 2.7 %
+# above eq. (14)); M = 100, H = 5.6 ends at 3.8 r_i = 20 l_c with r_b 10.6 % above it.
+PROCESS_ZONE_COHESIVE_LENGTHS = 5.0
 DEFAULT_LEVEL = 0
 # Base cell size at level 0: min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH), halved per level.
 # Measured (M = 10, sigma_max = mu, to V = 1e3; docs/benchmarks.md): r_b of l_c / 2.5 differs from
@@ -892,6 +899,22 @@ def warn_late_onset(M, V_max):
     return True
 
 
+def warn_unresolved_front(result):
+    """Warn (:class:`biofilm.validate.RangeWarning`) when the softening zone of a completed path
+    (:class:`Delamination`) grew past PROCESS_ZONE_COHESIVE_LENGTHS cohesive lengths at some output
+    volume: there r_b is not a sharp-front result. Returns True if it warned."""
+    zones = [(s.process_zone, s.V) for s in result.samples]
+    zone, V = max(zones) if zones else (0.0, None)
+    if zone <= PROCESS_ZONE_COHESIVE_LENGTHS * result.cohesive_length:
+        return False
+    warnings.warn(validate.RangeWarning(
+        f"the process zone reached {zone:.3g} r_i = {zone / result.cohesive_length:.3g} cohesive "
+        f"lengths (at V = {V:.4g}; more than {PROCESS_ZONE_COHESIVE_LENGTHS:g}): r_b there is not a "
+        "resolved sharp-front result (M = 100, H = 5.6 with such a zone ends 10.6 % above eq. (14)); "
+        "a larger --sigma-max shortens the zone"), stacklevel=2)
+    return True
+
+
 def default_fine_radius(M, V_max, sigma_max, nu=0.5, H=0.0):
     """A bound on the front's reach: 1.25 r_b of the energy model at V_max plus room for the process
     zone (2 l_c, at most r_b) and 0.5 r_i. With friction (H > 0) r_b is eq. (14)'s at the same H,
@@ -1026,6 +1049,7 @@ class Delamination:
             "H": self.H, "M": self.M, "sigma_max": self.sigma_max, "nu": self.nu, "level": self.level,
             "opened": self.opened, "pressure": self.pressure, "defaults": dict(self.defaults),
             "V": last.V, "r_b": last.r_b, "process_zone": last.process_zone,
+            "largest_process_zone": max(s.process_zone for s in self.samples),
             "p": last.p, "U_e": last.U_e, "dissipated": last.dissipated, "h": last.h,
             "theta_deg": last.theta_deg, "V_star": self.V_star,
             "V_star_bracket": self.onset_bracket,
@@ -1139,6 +1163,7 @@ def delaminate(M, V_max, sigma_max=None, nu=0.5, level=DEFAULT_LEVEL, opened=Non
                           newton_failures=problem.newton_failures,
                           newton_iterations=problem.newton_iterations,
                           cautious_steps_from=problem.cautious_steps_from)
+    warn_unresolved_front(result)
     if problem_out is not None:
         problem_out.append(problem)
     return result

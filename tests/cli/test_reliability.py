@@ -397,3 +397,28 @@ def test_late_onset_out_of_a_large_bulb_warns_before_computing():
         assert not warn_late_onset(0.03, 200.0)
         assert not warn_late_onset(0.1, 1e3)
         assert not warn_late_onset(0.01, 1e3)
+
+
+def test_a_process_zone_of_many_cohesive_lengths_warns():
+    # The sharp-front limit of eq. (14) needs a softening zone of the order of the cohesive length:
+    # a path whose zone grew past PROCESS_ZONE_COHESIVE_LENGTHS l_c at some volume is said to be
+    # unresolved there (M = 100, H = 5.6 of the FE diagram: 20 l_c, r_b 10.6 % above eq. (14));
+    # the diagram's other zones, up to 3.05 l_c, pass in silence.
+    import types
+    import warnings
+
+    from continuum.fem.cohesive import PROCESS_ZONE_COHESIVE_LENGTHS, warn_unresolved_front
+
+    def path(zones, l_c=0.19):
+        samples = [types.SimpleNamespace(V=10.0 ** k, process_zone=z) for k, z in enumerate(zones)]
+        return types.SimpleNamespace(samples=samples, cohesive_length=l_c)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RangeWarning)
+        assert not warn_unresolved_front(path([0.0, 0.3, 0.58]))
+        assert not warn_unresolved_front(path([0.0, 0.46], l_c=1.19))
+    with pytest.warns(RangeWarning, match="at V = 10;"):
+        assert warn_unresolved_front(path([0.0, 3.8, 0.5]))
+    edge = PROCESS_ZONE_COHESIVE_LENGTHS * 0.19
+    with pytest.warns(RangeWarning, match="20 cohesive"):
+        assert warn_unresolved_front(path([0.0, edge, 3.8]))
