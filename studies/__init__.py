@@ -15,13 +15,16 @@
   the energy model as the interface strength grows (dolfinx);
 * ``studies.delamination_bifurcation`` -- does a tough defect edge or a random toughness make the
   cohesive-zone model jump between dome and lens? (dolfinx);
-* ``studies.agents_vs_continuum`` -- agent-based colonies against eq. (14) for a soft and a stiff gel.
+* ``studies.agents_vs_continuum`` -- agent-based colonies against eq. (14) for a soft and a stiff gel;
+* ``studies.agent_regimes`` -- the cavitation, delamination and friction-limited points grown by the
+  agents over several seeds, against eq. (14) and the cohesive FE model with the agents' parameters;
+* ``studies.fe_regime_map`` -- the cohesive FE model's regimes on a 5 x 5 (M, H) grid against eq. (14).
 
 Every study takes the same options: ``--out-dir DIR`` (default ``out/studies`` or
 ``out/studies/<name>``), ``--quick`` (a small, fast version of the same computation, what the tests
 run) and ``--help``; ``main(argv=None)`` runs it in-process and returns a dict of its headline
-numbers. The studies that run many independent paths (the two finite-element studies and
-``agents_vs_continuum``) make them the points of a :func:`biofilm.sweep.run_sweep` sweep: a record
+numbers. The studies that run many independent paths (the finite-element studies,
+``agents_vs_continuum`` and ``agent_regimes``) make them the points of a :func:`biofilm.sweep.run_sweep` sweep: a record
 per path under their output folder (a rerun reuses the finished ones), spread over the workers when
 started as ``mpirun -n N python -m mpi4py.futures -m studies.<name>`` and run one after another
 otherwise (docs/sweeps.md). Only public names of the packages are used.

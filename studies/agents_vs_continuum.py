@@ -95,7 +95,8 @@ def fe_reference_task(point):
     delaminate`` with the agents' interface law mapped by :func:`agents.continuum_map.continuum_of`
     (M, hence Gamma, and the strength sigma_max / mu; the gel's nu; the friction number H), from the
     first compared agent volume ``V_start`` to the last ``V_max`` (units r_i^3), ``per_decade``
-    output volumes per decade, on one rank.
+    output volumes per decade, on one rank; an optional ``h_min`` sets the base cell size (for a
+    path on which nothing breaks, ``biofilm delaminate --h-min``).
 
     Returns its samples (V, r_b / r_i, theta in deg) as lists, the settings, the ones delaminate
     chose (``defaults``), wall seconds and Newton counts. A :class:`biofilm.errors.SolverError`
@@ -109,13 +110,15 @@ def fe_reference_task(point):
     samples = []
     settings = {k: point[k] for k in ("M", "H", "sigma_max_over_mu", "nu", "V_start", "V_max",
                                       "per_decade")}
+    settings["h_min"] = point.get("h_min")
     out = {"settings": settings, "failed": False, "error": None, "defaults": {},
            "newton_failures": None, "newton_iterations": None, "dofs": None}
     t0 = time.perf_counter()
     try:
         d = delaminate(point["M"], point["V_max"], sigma_max=point["sigma_max_over_mu"],
                        nu=point["nu"], H=point["H"], V_start=point["V_start"],
-                       per_decade=point["per_decade"], comm=MPI.COMM_SELF, progress=samples.append)
+                       per_decade=point["per_decade"], h_min=point.get("h_min"),
+                       comm=MPI.COMM_SELF, progress=samples.append)
         samples = d.samples
         out.update(defaults=d.defaults, newton_failures=d.newton_failures,
                    newton_iterations=d.newton_iterations, dofs=d.dofs)

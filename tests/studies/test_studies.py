@@ -18,7 +18,7 @@ def _run(module, tmp_path, *extra):
 @pytest.mark.parametrize("name", ["energy_function", "regime_map", "contact_angle_vs_agarose",
                                   "ode_convergence", "fit_example", "cohesive_vs_energy_model",
                                   "delamination_bifurcation", "agents_vs_continuum",
-                                  "fe_regime_map"])
+                                  "fe_regime_map", "agent_regimes"])
 def test_every_study_prints_help_without_running(name, capsys):
     import importlib
 
@@ -172,3 +172,37 @@ def test_agents_vs_continuum_quick(tmp_path):
     assert soft["cohesive_fe"]["theta_deg"] == pytest.approx(soft["continuum"]["theta_deg"], abs=0.3)
     assert (stiff["continuum"]["theta_deg"] - 2.0 < stiff["cohesive_fe"]["theta_deg"]
             < stiff["continuum"]["theta_deg"] - 0.5)
+
+
+def test_agent_regimes_quick(tmp_path):
+    # ~16 s. 3 generations (8 cells, V up to 0.28 r_i^3): every point is still pinned at the defect
+    # edge in both references, so the two continuum models must agree where the agents are not
+    # yet compared: on the 0.2 % gel's strong interface (308 mu, level-0 base cells) the FE dome is
+    # eq. (14)'s within 0.3 deg (measured 15.63 against 15.43 deg at V = 0.279 r_i^3), under the
+    # 2 % gel's weak one (0.62 mu) 0.5-2 deg flatter, as in the agents_vs_continuum quick test.
+    import json
+
+    from studies import agent_regimes as study
+
+    result = _run(study, tmp_path)
+    for name in ("agent_regimes.png", "agent_regimes.csv"):
+        assert (tmp_path / name).stat().st_size > 0
+    with open(tmp_path / "agent_regimes.json") as fh:
+        assert json.load(fh) == json.loads(json.dumps(result))
+    points = result["points"]
+    assert set(points) == set(study.POINTS) and result["seeds"] == [1]
+    assert points["cavitation"]["M"] < 0.1 and points["delamination"]["H"] == 0.0
+    assert points["friction"]["H"] == pytest.approx(10.0 * points["cavitation"]["H"], rel=1e-12)
+    for name, p in points.items():
+        assert p["cells"] == [2 ** study.QUICK_GENERATIONS]
+        fe = p["cohesive_fe"]
+        assert not fe["failed"] and fe["settings"]["nu"] == 0.25
+        np.testing.assert_allclose(fe["r_b_over_ri"], 1.0, atol=1e-9)
+        np.testing.assert_allclose(p["eq14"]["r_b_over_ri"], 1.0, atol=1e-9)
+        assert set(p["checks"]) >= {"r_b_within_20_percent_of_fe", "theta_within_15_deg_of_fe"}
+    cav = points["cavitation"]
+    assert cav["cohesive_fe"]["h_min"] == pytest.approx(0.08)
+    np.testing.assert_allclose(cav["cohesive_fe"]["theta_deg"], cav["eq14"]["theta_deg"], atol=0.3)
+    stiff = points["delamination"]
+    assert (stiff["eq14"]["theta_deg"][-1] - 2.0 < stiff["cohesive_fe"]["theta_deg"][-1]
+            < stiff["eq14"]["theta_deg"][-1] - 0.5)
