@@ -233,12 +233,11 @@ def _figure(path, series, result):
         for ax in (ax_r, ax_t):
             ax.set_xscale("log")
             ax.set_xlabel("V / r_i^3")
-        ax_r.set_yscale("log")
         ax_r.set_ylabel("r_b / r_i")
         ax_t.set_ylabel("theta (deg)")
         ax_r.legend(fontsize=6)
-    fig.suptitle(f"agents ({result['generations']} generations) against matched continuum references, "
-                 "last decade of V", fontsize=9)
+    fig.suptitle(f"agents ({result['generations']} generations) against matched\ncontinuum "
+                 "references, last decade of V", fontsize=9)
     fig.tight_layout()
     try:
         save_figure(fig, path, dpi=130)
