@@ -85,7 +85,8 @@ FRICTION_CROSSING_RELEASE = 5e-3
 # sharp-front result eq. (14) describes, and delaminate warns (warn_unresolved_front). Measured
 # (the finite-element regime diagram, to V = 394.6, 2026-12-23; docs/cohesive.md): the zone of
 # every default path but one stays within 3.1 l_c (M = 10, H = 100: 0.58 r_i = 3.05 l_c, r_b 2.7 %
-# above eq. (14)); M = 100, H = 5.6 ends at 3.8 r_i = 20 l_c with r_b 10.6 % above it.
+# above eq. (14); to V = 1e3 0.637 r_i = 3.33 l_c, 2026-12-24); M = 100, H = 5.6 ends at 3.8 r_i =
+# 20 l_c with r_b 10.6 % above it.
 PROCESS_ZONE_COHESIVE_LENGTHS = 5.0
 DEFAULT_LEVEL = 0
 # Base cell size at level 0: min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH), halved per level.
