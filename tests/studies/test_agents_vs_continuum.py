@@ -52,3 +52,28 @@ def test_agents_stiff_gel_is_flatter_too(tmp_path):
     assert agents["stiff_flatter"]
     assert agents["theta_stiff_deg"] < agents["theta_soft_deg"] - 15.0
     assert result["stiff_flatter_than_soft"]["continuum"]["stiff_flatter"]
+
+
+def test_agent_regime_checks_hold_the_issue_bounds():
+    # the checks of studies.agent_regimes on constructed statistics: a cavitated colony inside the
+    # bounds passes, one seed 11 % off r_i or one theta at 119 deg fails; a slope 0.09 off fails
+    from studies import agent_regimes as regimes
+
+    grid = np.geomspace(10.0, 100.0, 5)
+    fe_rb, fe_th = np.ones(5), np.full(5, 150.0)
+    stats = {"rb_mean": np.full(5, 1.05), "th_mean": np.full(5, 160.0),
+             "rb_seeds": np.full((3, 5), 1.05), "th_seeds": np.full((3, 5), 160.0)}
+    slopes = {"agents": 0.0, "cohesive_fe": 0.0}
+    assert all(regimes._checks("cavitation", stats, fe_rb, fe_th, slopes).values())
+    off = dict(stats, rb_seeds=stats["rb_seeds"].copy())
+    off["rb_seeds"][2, 3] = 1.11
+    assert not regimes._checks("cavitation", off, fe_rb, fe_th, slopes)["r_b_within_10_percent_of_r_i"]
+    low = dict(stats, th_seeds=stats["th_seeds"].copy())
+    low["th_seeds"][0, 0] = 119.0
+    assert not regimes._checks("cavitation", low, fe_rb, fe_th, slopes)["theta_above_120_deg"]
+    far = dict(stats, th_mean=np.full(5, 165.5))
+    assert not regimes._checks("cavitation", far, fe_rb, fe_th, slopes)["theta_within_15_deg_of_fe"]
+    lens = regimes._checks("delamination", stats, fe_rb * 0.84, fe_th, {"agents": 0.49,
+                                                                        "cohesive_fe": 0.40})
+    assert not lens["slope_within_0.08_of_fe"] and not lens["r_b_within_20_percent_of_fe"]
+    assert regimes.log_slope(grid, grid**0.4) == pytest.approx(0.4, rel=1e-12)
