@@ -33,7 +33,6 @@ volumes with the seed means, spreads and both references) and ``agent_regimes.pn
 grows 3 generations, one seed (seconds, what the tests run). ``main`` returns the JSON's dict.
 """
 
-import math
 import os
 
 import numpy as np
