@@ -912,7 +912,9 @@ def warn_unresolved_front(result):
         f"the process zone reached {zone:.3g} r_i = {zone / result.cohesive_length:.3g} cohesive "
         f"lengths (at V = {V:.4g}; more than {PROCESS_ZONE_COHESIVE_LENGTHS:g}): r_b there is not a "
         "resolved sharp-front result (M = 100, H = 5.6 with such a zone ends 10.6 % above eq. (14)); "
-        "a larger --sigma-max shortens the zone"), stacklevel=2)
+        "a larger --sigma-max shortens the zone, though under strong friction the stronger paths "
+        "measured stop early with exit 3 (M = 10, H = 100 at twice the default strength: V = 207)"),
+        stacklevel=2)
     return True
 
 
