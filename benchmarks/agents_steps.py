@@ -47,6 +47,7 @@ def main(argv=None):
     sim.out = None  # measure only: no checkpoints, snapshots or series
     sim.dynamics.parallel = {"serial": False, "parallel": True, "auto": None}[args.threads]
     sim.generations = 16  # do not stop at the run's target
+    sim.finished = False  # a finished run's checkpoint is measured as well: go on from its end state
     if args.skin is not None:
         sim.dynamics.skin = args.skin
     sim.dynamics.patch_divisions = not args.no_patch

@@ -22,7 +22,7 @@ the whole window, nothing breaks on the FE interface either, and its base cells 
 Compared over the last decade of V the slowest seed reached (21 volumes evenly spaced in ln V; each
 seed interpolated in ln V): the seed mean and spread (max - min) of r_b / r_i and theta, against
 both references; the local slope d ln r_b / d ln V (least squares over the window) of the seed
-mean and of the references; and the issue's checks: cavitation -- every seed's r_b within 10 % of
+mean and of the references; and the acceptance checks: cavitation -- every seed's r_b within 10 % of
 r_i and theta above 120 deg; delamination and friction -- the agents' slope within 0.08 of the FE
 reference's; every point -- the seed mean within 20 % in r_b and 15 deg in theta of the FE
 reference; and the friction-limited slope below the delamination one.
