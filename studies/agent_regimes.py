@@ -55,7 +55,7 @@ QUICK_GENERATIONS = 3
 WINDOW_DECADES = 1.0
 WINDOW_VOLUMES = 21
 FE_PER_DECADE = 8
-# The acceptance bounds, reported as checks in the JSON.
+# The acceptance bounds of the comparison, reported as checks in the JSON.
 CAVITATION_RADIUS_TOLERANCE = 0.10
 CAVITATION_MIN_THETA_DEG = 120.0
 SLOPE_TOLERANCE = 0.08

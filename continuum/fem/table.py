@@ -14,7 +14,7 @@ over the ranks, longest first (:func:`schedule`; measured faster than :mod:`biof
 the same paths, see the comment above it); each path is a :func:`path_points` dict run by
 :func:`run_path`, so another engine can run them (``build_extrapolated_table(run_paths=...)``).
 
-**Richardson** (:func:`build_table`, ``--method richardson``, the issue-3 table): two refinement
+**Richardson** (:func:`build_table`, ``--method richardson``): two refinement
 levels of the default Taylor-Hood mesh,
 
     err_f = |f_fine - f_coarse| / (2^q - 1),   q = 2;
