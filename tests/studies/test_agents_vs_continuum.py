@@ -54,7 +54,7 @@ def test_agents_stiff_gel_is_flatter_too(tmp_path):
     assert result["stiff_flatter_than_soft"]["continuum"]["stiff_flatter"]
 
 
-def test_agent_regime_checks_hold_the_issue_bounds():
+def test_agent_regime_checks_hold_the_acceptance_bounds():
     # the checks of studies.agent_regimes on constructed statistics: a cavitated colony inside the
     # bounds passes, one seed 11 % off r_i or one theta at 119 deg fails; a slope 0.09 off fails
     from studies import agent_regimes as regimes
