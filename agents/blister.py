@@ -87,7 +87,10 @@ from agents.substrate import gel_glass_bond, gel_glass_repulsion
 from biofilm import validate
 from biofilm.errors import SolverError
 
-__all__ = ["GelBlister", "BlisterState", "gel_blister", "disc_cell_areas"]
+__all__ = ["GelBlister", "BlisterState", "gel_blister", "disc_cell_areas", "OPENED_MODES"]
+
+#: where the pressure acts on the interface (module docstring): the codes of _opened_volume
+OPENED_MODES = {"softening": 0, "broken": 1, "softening-history": 2}
 
 
 def _circle_primitive(x, R):
@@ -261,10 +264,12 @@ def softening_indicator(s):
 
 
 @nb.njit(cache=True)
-def _opened_volume(x, anchor, radial, area, kappa_hist, delta_c, beta, grad, blocks, P, broken):
-    """The opened interface's share of the volume, sum_i B_i chi(kappa_i / delta_c) u_z,i, with
-    kappa_i = max(kappa_hist_i, lambda_i(x)) the current one (as the finite element's chi): adds its
-    gradient to ``grad`` and, if ``blocks`` has rows, -P times its Hessian to ``blocks``.
+def _opened_volume(x, anchor, radial, area, kappa_hist, delta_c, beta, grad, blocks, P, mode):
+    """The opened interface's share of the volume, sum_i B_i chi(kappa_i / delta_c) u_z,i: adds its
+    gradient to ``grad`` and, if ``blocks`` has rows, -P times its Hessian to ``blocks``. ``mode``
+    (:data:`OPENED_MODES`) 0: the smoothstep at kappa_i = max(kappa_hist_i, lambda_i(x)), the current
+    one (as the finite element's chi); 1: 1 once broken at the last converged state; 2: the smoothstep
+    at kappa_hist_i. Modes 1 and 2 are fixed during a step (V linear in x).
 
     d kappa = d lambda on loading, d lambda = g / lambda with g = <u_z>_+ e_z + beta^2 u_r e_r, and
     d2 lambda = (diag(1_{u_z > 0}, beta^2) - d lambda d lambda^T) / lambda (in the e_z, e_r plane).
@@ -277,10 +282,12 @@ def _opened_volume(x, anchor, radial, area, kappa_hist, delta_c, beta, grad, blo
         u_t, u_n = site_opening(x, anchor, radial, i)
         n = max(u_n, 0.0)
         lam = math.sqrt(n * n + beta * beta * u_t * u_t)
-        loading = lam >= kappa_hist[i] and lam > 0.0 and not broken
+        loading = lam >= kappa_hist[i] and lam > 0.0 and mode == 0
         kappa = lam if loading else kappa_hist[i]
-        if broken:  # opened once broken at the last converged state: fixed during a step
+        if mode == 1:  # opened once broken at the last converged state: fixed during a step
             chi, dchi, d2chi = (1.0 if kappa_hist[i] >= delta_c else 0.0), 0.0, 0.0
+        elif mode == 2:  # the smoothstep of the last converged history: fixed during a step
+            chi, dchi, d2chi = softening_indicator(kappa_hist[i] / delta_c)[0], 0.0, 0.0
         else:
             chi, dchi, d2chi = softening_indicator(kappa / delta_c)
         A = area[i]
@@ -368,7 +375,7 @@ class GelBlister:
     sigma_max, Gamma, beta : float
         Strength (Pa), fracture energy (pN/um; default ``AgentParams.Gamma``) and slip weight of the
         cubic law (``interface="cohesive"`` only).
-    opened : {"broken", "softening"}
+    opened : {"broken", "softening", "softening-history"}
         Where the pressure acts on the interface (module docstring).
     """
 
@@ -414,7 +421,7 @@ class GelBlister:
         self._axis = int(np.argmin(np.where(self.bottom, r, np.inf)))
         self.x = self.reference.copy()
         self.interface = validate.choice("interface", interface, ("bond", "cohesive"))
-        self.opened = validate.choice("opened", opened, ("broken", "softening"))
+        self.opened = validate.choice("opened", opened, tuple(OPENED_MODES))
         # the breakable interface (module docstring): each bottom cell's part outside the disc
         self.interface_area = np.zeros(len(idx))
         self.kappa = np.zeros(len(idx))
@@ -455,7 +462,7 @@ class GelBlister:
             return 0.0, grad
         blocks = np.zeros((0, 3, 3)) if with_blocks is None else with_blocks
         V = _opened_volume(x, self.reference, self.radial, self.interface_area, self.kappa,
-                           self.delta_c, self.beta, grad, blocks, P, self.opened == "broken")
+                           self.delta_c, self.beta, grad, blocks, P, OPENED_MODES[self.opened])
         return float(V), grad
 
     def volume_gradient(self, x):

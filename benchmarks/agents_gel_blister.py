@@ -22,7 +22,9 @@ Parts (``--part``, default ``linear,finite``):
   continuum/fem/cohesive_law.py) under volume control against ``continuum.fem.cohesive.delaminate``
   with the same law: M = 100 (Gamma = 3 mu r_i / (200 pi) = 35.8 pN/um), sigma_max = 0.1128 mu (the
   cohesive length E* Gamma / sigma_max^2 = r_i, E* = E / (1 - nu^2) = 8 mu / 3), nu = 1/4, the
-  lattice's opened indicator "broken" (chi = 1 once a site has broken), the FE's "softening",
+  the lattice's opened indicator ``--debond-opened`` (default "softening-history": the FE's
+  smoothstep at the last converged history; "broken": chi = 1 once a site has broken), the FE's
+  "softening",
   lattice box b = ``--debond-box``; the onset (lattice: the first site broken, max kappa / delta_c
   = 1, interpolated in ln V; FE: the extrapolated V_star and the same first-break volume) and r_b at
   the volumes ``--debond-volumes`` (units r_i^3), by r_i / a (``--debond-ratios``);
@@ -36,6 +38,7 @@ stiffer ("clamped", the finite element's bonded face), and with the ``sites`` lu
     .venv/bin/python -m benchmarks.agents_gel_blister [--part linear,finite,boxes,material]
         [--ratios 1.25,2,4,8,12] [--finite-ratios 1.25,2,4,8]
         [--debond-ratios 2,3,4] [--debond-box 4] [--debond-volumes 0.6,0.8,1]
+        [--debond-opened broken|softening-history|softening] [--debond-sigma 0.1128]
 """
 
 import argparse
@@ -173,10 +176,10 @@ def part_material():
 #: unbreakable bonds too)
 DEBOND_M = 100.0
 DEBOND_SIGMA = 0.1128
-DEBOND_OPENED = "softening"  # the FE's; the lattice's is "broken"
+DEBOND_OPENED = "softening"  # the FE's; the lattice's default is its history form
 
 
-def debond_parameters():
+def debond_parameters(sigma=DEBOND_SIGMA):
     """The lattice's E, nu, Gamma, sigma_max, r_i mapped by :func:`agents.continuum_map.continuum_of`
     (its sigma_max is that of a bond of opening u_c = 2 Gamma / sigma_max, so u_c is set from the
     cubic law's strength): (AgentParams, ContinuumParameters)."""
@@ -184,7 +187,7 @@ def debond_parameters():
 
     Gamma = 3.0 * MU * R_I / (2.0 * math.pi * DEBOND_M)
     params = AgentParams(gel_E=E, r_i=R_I, Gamma=Gamma,
-                         gel_bond_opening=bond_opening(Gamma, DEBOND_SIGMA * MU))
+                         gel_bond_opening=bond_opening(Gamma, sigma * MU))
     return params, continuum_of(params)
 
 
@@ -199,12 +202,13 @@ def first_crossing(V, values, level=1.0):
     return None
 
 
-def lattice_debond(ratio, box, volumes, params, max_step_ratio=1.1):
+def lattice_debond(ratio, box, volumes, params, max_step_ratio=1.1, opened="broken",
+                   sigma=DEBOND_SIGMA):
     """Walk the lattice with the breakable interface through ``volumes`` (r_i^3); rows of
     (V, p / mu, max kappa / delta_c, r_b / r_i, work, stored, dissipated) and the scene."""
     scene = GelBlister(r_i=R_I, spacing=R_I / ratio, E=E, box_width=box, box_height=box,
                        interface="cohesive", Gamma=params.Gamma,
-                       sigma_max=DEBOND_SIGMA * MU)
+                       sigma_max=sigma * MU, opened=opened)
     rows, stopped = [], None
     for V in volumes:
         try:
@@ -231,12 +235,12 @@ def fe_debond(c, V_max, per_decade=32):
     return result
 
 
-def part_debond(ratios, box, volumes):
-    params, c = debond_parameters()
+def part_debond(ratios, box, volumes, opened="softening-history", sigma=DEBOND_SIGMA):
+    params, c = debond_parameters(sigma)
     V_max = max(volumes)
     print(f"\nDebonding: M = {c.M:.4g}, sigma_max = {c.sigma_max_over_mu:.4g} mu, nu = {c.nu}, "
           f"Gamma = {params.Gamma:.4g} pN/um, l_c = {8 / 3 * 3 / (2 * math.pi * c.M) / c.sigma_max_over_mu ** 2:.3f} r_i, "
-          f"opened = {DEBOND_OPENED}, lattice box b = {box:g}\n")
+          f"opened = {DEBOND_OPENED} (lattice: {opened}), lattice box b = {box:g}\n")
     t = time.perf_counter()
     fe = fe_debond(c, V_max)
     fe_V = [s.V for s in fe.samples]
@@ -252,7 +256,7 @@ def part_debond(ratios, box, volumes):
     print("|" + "---:|" * (header.count("|") - 1))
     for ratio in ratios:
         t = time.perf_counter()
-        rows, scene, stopped = lattice_debond(ratio, box, grid, params)
+        rows, scene, stopped = lattice_debond(ratio, box, grid, params, opened=opened, sigma=sigma)
         if stopped is not None:
             print(f"r_i / a = {ratio:g}: no converged volume step past V = {stopped:.4f} r_i^3")
         V_lat = [r[0] for r in rows]
@@ -287,6 +291,10 @@ def main(argv=None):
     parser.add_argument("--debond-ratios", default="2,3,4")
     parser.add_argument("--debond-box", type=float, default=4.0)
     parser.add_argument("--debond-volumes", default="0.6,0.8,1")
+    parser.add_argument("--debond-sigma", type=float, default=DEBOND_SIGMA,
+                        help="interface strength / mu (default 0.1128: l_c = r_i)")
+    parser.add_argument("--debond-opened", default="softening-history", choices=("broken", "softening-history",
+                                                                       "softening"))
     args = parser.parse_args(argv)
     parts = args.part.split(",")
     if "linear" in parts:
@@ -299,7 +307,8 @@ def main(argv=None):
         part_material()
     if "debond" in parts:
         part_debond([float(r) for r in args.debond_ratios.split(",")], args.debond_box,
-                    [float(v) for v in args.debond_volumes.split(",")])
+                    [float(v) for v in args.debond_volumes.split(",")], opened=args.debond_opened,
+                    sigma=args.debond_sigma)
 
 
 if __name__ == "__main__":

@@ -212,3 +212,32 @@ def test_debonding_path_breaks_sites_irreversibly_and_balances_the_work():
     assert dissipated >= gamma * scene.broken_area() * (1 - 1e-12)
     balance = (scene.work - scene.stored_energy()) / scene.work
     assert 0.0 <= balance < 0.2
+
+
+def test_pressure_on_the_softening_history_opens_the_interface_earlier_than_on_broken_sites():
+    # opened="softening-history": the pressure acts on each bonded site with the finite element's
+    # smoothstep chi(kappa_hist / delta_c), fixed during a step, so V stays linear in x: its
+    # gradient at a site is (A_i + B_i chi_i) e_z. More of the interface carries the pressure than
+    # with "broken" (chi = 0 until a site breaks), so the first sites break at a smaller V (here
+    # between 0.4 and 0.5 r_i^3 against after 0.5; measured fronts at 0.5: 1.18 against 1.00 r_i)
+    # and the work still covers the stored and dissipated energy
+    gamma = 3 * MU * R_I / (200 * math.pi)
+    scenes = {opened: GelBlister(r_i=R_I, spacing=2.5, E=E, box_width=3.0, box_height=3.0,
+                                 interface="cohesive", sigma_max=0.1128 * MU, Gamma=gamma,
+                                 opened=opened)
+              for opened in ("broken", "softening-history")}
+    lagged = scenes["softening-history"]
+    for scene in scenes.values():
+        scene.advance(0.4 * R_I ** 3, snaps=True)
+    s = lagged.kappa / lagged.delta_c
+    q = np.clip((s - 1 / 3) * 1.5, 0.0, 1.0)
+    chi = q * q * (3 - 2 * q)
+    assert np.any((chi > 0) & (chi < 1) & (lagged.interface_area > 0))  # softening sites carry it
+    grad = lagged.volume_gradient(lagged.x + 0.01 * lagged.spacing)  # any x: fixed in a step
+    assert grad[:, 2] == pytest.approx(lagged.area + lagged.interface_area * chi, abs=1e-12)
+    assert np.abs(grad[:, :2]).max() == 0.0
+    assert lagged.front() == scenes["broken"].front() == R_I  # nothing broken yet
+    for scene in scenes.values():
+        scene.advance(0.5 * R_I ** 3, snaps=True)
+    assert lagged.front() > R_I == scenes["broken"].front()
+    assert 0.0 <= (lagged.work - lagged.stored_energy()) / lagged.work < 0.2
