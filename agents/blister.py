@@ -56,10 +56,14 @@ Where the interface has opened the biofilm fills the gap and the pressure acts t
 V = sum_i A_i u_z,i + sum_i B_i chi_i u_z,i. ``opened="broken"`` (default): chi_i = 1 once the site has
 broken at the last converged state (kappa_hist >= delta_c), else 0, fixed during a step (V is then
 linear in x; the pressure on a newly broken site is switched on between steps, which does not
-conserve energy to first order in the step). ``opened="softening"``: chi_i the smoothstep of
-kappa_i / delta_c from 1/3 to 1 of the finite element's ``opened="softening"``, at the current
-kappa (exact energy balance, but the pull P u_z chi' on a softening site, comparable with
-sigma_max when P ~ sigma_max, makes the discrete sites snap; measured below).
+conserve energy to first order in the step). ``opened="softening-history"``: chi_i the smoothstep of
+kappa_hist / delta_c from 1/3 to 1 of the finite element's ``opened="softening"``, also fixed during
+a step: the finite element's weights one step late, without the pull P u_z chi' / delta_c that a
+chi of the current opening exerts on a softening site (docs/agents.md, "Debonding": with it the
+lattice's onset and r_b(V) agree with the finite element's to 10 % from l_c / a = 4).
+``opened="softening"``: the smoothstep at the current kappa_i, as in the finite element (exact
+energy balance, but that pull, comparable with sigma_max when P ~ sigma_max, makes the discrete
+sites snap: Newton finds no equilibrium once the first sites pass the peak traction).
 
 Volume control. Past the peak the blister is unstable under a prescribed pressure, so
 :meth:`GelBlister.advance` prescribes V with p as Lagrange multiplier, the stationarity of
