@@ -241,3 +241,35 @@ def test_pressure_on_the_softening_history_opens_the_interface_earlier_than_on_b
         scene.advance(0.5 * R_I ** 3, snaps=True)
     assert lagged.front() > R_I == scenes["broken"].front()
     assert 0.0 <= (lagged.work - lagged.stored_energy()) / lagged.work < 0.2
+
+
+@pytest.mark.slow
+def test_debonding_onset_and_front_follow_the_finite_element_with_the_same_law():
+    # the benchmark's law (M = 100, sigma_max = 0.1128 mu, l_c = r_i, nu = 1/4) at r_i / a = 4
+    # (l_c = 4 spacings), the pressure on the softening history: onset and r_b(V) within 10 % of
+    # delaminate's (measured: onset 0.390 against V_star 0.432, -9.8 %; r_b -1.5 / -4.1 / -8.0 %
+    # at V = 0.6 / 0.8 / 1 r_i^3; docs/agents.md, "Debonding")
+    from continuum.fem.cohesive import delaminate
+
+    gamma = 3 * MU * R_I / (200 * math.pi)
+    fe = delaminate(100.0, 1.0, sigma_max=0.1128, nu=0.25, opened="softening", V_start=0.05,
+                    per_decade=32)
+    fe_V = [s.V for s in fe.samples]
+    fe_rb = [s.r_b for s in fe.samples]
+    scene = GelBlister(r_i=R_I, spacing=R_I / 4, E=E, box_width=4.0, box_height=4.0,
+                       interface="cohesive", sigma_max=0.1128 * MU, Gamma=gamma,
+                       opened="softening-history")
+    reached, front, opened = [], [], []
+    for V in sorted(set(np.geomspace(0.05, 1.0, 30).tolist() + [0.6, 0.8])):
+        scene.advance(V * R_I ** 3, snaps=True)
+        reached.append(scene.volume() / R_I ** 3)
+        front.append(scene.front() / R_I)
+        opened.append(scene.opened_fraction())
+    j = next(k for k, s in enumerate(opened) if s >= 1.0)
+    t = (1.0 - opened[j - 1]) / (opened[j] - opened[j - 1])
+    onset = math.exp(math.log(reached[j - 1]) + t * math.log(reached[j] / reached[j - 1]))
+    assert onset == pytest.approx(fe.V_star, rel=0.10)
+    for V in (0.6, 0.8, 1.0):
+        r_lattice = np.interp(math.log(V), np.log(reached), front)
+        r_fe = np.interp(math.log(V), np.log(fe_V), fe_rb)
+        assert r_lattice == pytest.approx(r_fe, rel=0.10)
