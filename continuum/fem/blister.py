@@ -417,6 +417,13 @@ class Blister:
                 else:
                     ratio = math.exp(log_step)
                     V_next = min(V_target, V0 * ratio) if V_target > V0 else max(V_target, V0 / ratio)
+                    if V_next == V0:
+                        # the step has shrunk below the round-off of V: no step left to take (and
+                        # none that the friction of a growth step could be measured on)
+                        last = events[-1] if events else {}
+                        raise ConvergenceError(
+                            f"the volume step from V={V0:.6g} toward V={V_target:.6g} shrank below "
+                            f"round-off", last.get("history", []), step=(V0, V_next))
                 snap = self.snapshot()
                 try:
                     predicted = self.predict(V_next)

@@ -352,3 +352,18 @@ def test_steps_refused_down_to_the_last_cutback_end_in_a_convergence_error():
     problem.jump_tolerance, problem.jump_min_step = -1.0, 0.0  # every step opens a "jump": refused
     with pytest.raises(ConvergenceError, match="refused"):
         problem.solve_to(0.05, max_cutbacks=2)
+
+
+def test_a_step_below_round_off_is_a_convergence_error_not_a_zero_friction_step():
+    # A step carried over at a size that rounds V0 exp(step) to V0 would be a step of no growth
+    # time, whose friction coefficient Gamma H / (2 pi ln(V / V_n)) does not exist: solve_to stops
+    # with ConvergenceError naming the step (which trajectory then crosses like a snap-through),
+    # not with the friction law's ValueError
+    from biofilm.errors import ConvergenceError
+
+    problem = CohesiveBlister(10.0, r_fine=3.0, H=1.0)
+    problem.solve_to(0.05, max_step_ratio=1.25)
+    problem._log_step = 1e-18
+    with pytest.raises(ConvergenceError, match="round-off") as info:
+        problem.solve_to(0.06)
+    assert info.value.step == (problem.V, problem.V)
