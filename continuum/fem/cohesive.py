@@ -484,14 +484,18 @@ class CohesiveBlister(Blister):
 
     def check_friction_crossing(self, r_before, r_after, released):
         """Raise ConvergenceError if, under friction, a crossing moved the front by more than a base
-        cell and set free more than FRICTION_CROSSING_RELEASE of the work (the constant's comment)."""
+        cell and set free more than FRICTION_CROSSING_RELEASE of the work (the constant's comment),
+        or created that much: a negative release is a crossing that does not balance (measured:
+        M = 10, H = 100, sigma_max = 1.7 mu, a relax_to crossing at V = 459.2 moved r_b from 3.595 to
+        3.703 and "released" -1393 mu r_i^3, an energy balance error of 0.90 on the path)."""
         from biofilm.errors import ConvergenceError
 
         if (self.H > 0.0 and r_after - r_before > self.h_min
-                and released > FRICTION_CROSSING_RELEASE * self.work):
+                and abs(released) > FRICTION_CROSSING_RELEASE * self.work):
+            what = "setting free" if released > 0 else "creating"
             raise ConvergenceError(
                 f"the front jumped from r_b = {r_before:.4g} to {r_after:.4g} at V = {self.V:.6g} "
-                f"setting free {100 * released / self.work:.2g} % of the work, which basal friction "
+                f"{what} {100 * abs(released) / self.work:.2g} % of the work, which basal friction "
                 f"(H = {self.H:g}) does not allow: the path is lost", step=None)
 
     def snapshot(self):

@@ -129,6 +129,8 @@ def test_a_front_jump_under_friction_stops_the_path():
     check(state, 1.163, 1.163 + 0.5 * state.h_min, released)  # within a cell
     check(state, 1.163, 1.386, 0.5 * FRICTION_CROSSING_RELEASE * state.work)  # little set free
     check(SimpleNamespace(H=0.0, h_min=0.076, work=10.0, V=4.16), 1.163, 1.386, released)
+    with pytest.raises(ConvergenceError, match="creating"):  # a crossing that creates energy
+        check(state, 3.595, 3.703, -released)
 
 
 def test_an_output_the_path_cannot_reach_is_retried_with_cautious_steps(monkeypatch):
