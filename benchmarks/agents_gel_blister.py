@@ -21,7 +21,7 @@ Parts (``--part``, default ``linear,finite``):
 * ``debond``: the breakable interface (``GelBlister(interface="cohesive")``, the cubic law of
   continuum/fem/cohesive_law.py) under volume control against ``continuum.fem.cohesive.delaminate``
   with the same law: M = 100 (Gamma = 3 mu r_i / (200 pi) = 35.8 pN/um), sigma_max = 0.1128 mu (the
-  cohesive length E* Gamma / sigma_max^2 = r_i, E* = E / (1 - nu^2) = 8 mu / 3), nu = 1/4, the
+  cohesive length E* Gamma / sigma_max^2 = r_i, E* = E / (1 - nu^2) = 8 mu / 3), nu = 1/4,
   the lattice's opened indicator ``--debond-opened`` (default "softening-history": the FE's
   smoothstep at the last converged history; "broken": chi = 1 once a site has broken), the FE's
   "softening",
@@ -48,7 +48,7 @@ import time
 import numpy as np
 
 from agents import AgentParams
-from agents.blister import GelBlister
+from agents.blister import OPENED_MODES, GelBlister
 from agents.forces import bond_stiffness
 from agents.gel import measure_youngs_modulus
 from continuum.fem.blister import Blister
@@ -202,7 +202,7 @@ def first_crossing(V, values, level=1.0):
     return None
 
 
-def lattice_debond(ratio, box, volumes, params, max_step_ratio=1.1, opened="broken",
+def lattice_debond(ratio, box, volumes, params, max_step_ratio=1.1, opened="softening-history",
                    sigma=DEBOND_SIGMA):
     """Walk the lattice with the breakable interface through ``volumes`` (r_i^3); rows of
     (V, p / mu, max kappa / delta_c, r_b / r_i, work, stored, dissipated) and the scene."""
@@ -293,8 +293,7 @@ def main(argv=None):
     parser.add_argument("--debond-volumes", default="0.6,0.8,1")
     parser.add_argument("--debond-sigma", type=float, default=DEBOND_SIGMA,
                         help="interface strength / mu (default 0.1128: l_c = r_i)")
-    parser.add_argument("--debond-opened", default="softening-history", choices=("broken", "softening-history",
-                                                                       "softening"))
+    parser.add_argument("--debond-opened", default="softening-history", choices=tuple(OPENED_MODES))
     args = parser.parse_args(argv)
     parts = args.part.split(",")
     if "linear" in parts:
