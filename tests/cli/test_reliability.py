@@ -399,6 +399,32 @@ def test_late_onset_out_of_a_large_bulb_warns_before_computing():
         assert not warn_late_onset(0.01, 1e3)
 
 
+def test_an_energy_balance_beyond_one_percent_warns():
+    # The work of the pressure must equal the stored energies plus what friction and the crossed
+    # snap-throughs dissipated (docs/cohesive.md); a completed path that misses by more than
+    # ENERGY_BALANCE_TOLERANCE at some volume warns, the measured paths (<= 4.8e-3) pass in silence.
+    import types
+    import warnings
+
+    from continuum.fem.cohesive import ENERGY_BALANCE_TOLERANCE, Sample, warn_energy_imbalance
+
+    def path(errors, work=2.0):
+        samples = [Sample(V=10.0 ** k, r_b=1.0, p=1.0, U_e=work * (1 - e), interface_energy=0.0,
+                          dissipated=0.0, process_zone=0.0, work=work, h=1.0, newton_iterations=1)
+                   for k, e in enumerate(errors)]
+        return types.SimpleNamespace(samples=samples)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RangeWarning)
+        assert not warn_energy_imbalance(path([0.0, 4.8e-3, 2e-3]))
+        assert not warn_energy_imbalance(path([0.0, ENERGY_BALANCE_TOLERANCE * 0.99]))
+        assert not warn_energy_imbalance(path([0.5], work=0.0))  # nothing done yet: no balance
+    with pytest.warns(RangeWarning, match="misses by 1.5 % of the work at V = 10 "):
+        assert warn_energy_imbalance(path([0.0, 1.5e-2, 2e-3]))
+    with pytest.warns(RangeWarning, match="at V = 100 "):
+        assert warn_energy_imbalance(path([0.0, 1.5e-2, -3e-2]))
+
+
 def test_a_process_zone_of_many_cohesive_lengths_warns():
     # The sharp-front limit of eq. (14) needs a softening zone of the order of the cohesive length:
     # a path whose zone grew past PROCESS_ZONE_COHESIVE_LENGTHS l_c at some volume is said to be
