@@ -33,7 +33,7 @@ def configure(parser):
     parser.add_argument("--pressure", choices=("continuous", "dg0", "dg1"), default=None,
                         help="pressure space: continuous (Taylor-Hood), dg0 or dg1 (default dg0 where "
                              "the energy model's onset V* lies beyond 1, i.e. M < ~2, or H >= 1, "
-                             "else continuous)")
+                             "dg1 where V* > 50 and nu < 0.5, else continuous)")
     parser.add_argument("--h-min", type=float, default=None,
                         help="base cell size / r_i, overriding --level (paths on which nothing breaks); "
                              "the values chosen for unset options are in the JSON under \"defaults\"")

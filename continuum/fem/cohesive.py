@@ -863,6 +863,16 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
       front of the lens, one base node of the process zone taking corrections of 0.1 - 0.7 r_i
       (M = 1, 2026-12-23: 111 failed solves to V = 133 and a stop at V = 204 with Taylor-Hood;
       with dg0 and the volume projections on, 7 to V = 133 and past V = 237).
+      A compressible gel (nu < 1/2) on the long cavitation path (V* > 50) takes dg1 instead: there
+      dg0 stopped (exit 3, no equilibrium) at M = 0.01 at nu = 0.49 and 0.495 (V = 17.3 and 16.8 on
+      the path to V = 30, 2026-12-24), the crack-tip cell of the defect edge stretched to ln J = 0.88
+      at its centre while its mean dilatation is q / lambda; dg1 runs M = 0.01 to V = 394.6 at
+      nu = 0.45, 0.49 and 0.495 without a failed solve (5 s; dg0 at nu = 0.45: 29 failed solves,
+      1024 iterations), p within 0.4 % of dg0's where both complete (nu = 0.35: 3.2913 against
+      3.2868; 0.45: 3.3376 against 3.3235). At nu = 1/2 dg0 stays (dg1 does not satisfy the inf-sup
+      condition of the incompressible limit on triangles); on the paths that leave a bulb
+      (1 < V* <= 50) dg0 and dg1 agree (M = 0.1 and 1 at nu = 0.49 to V = 394.6: r_b within 0.1 %)
+      and dg0 is the faster, so it stays there.
     * opened = "energy" where 1 < V* <= 50 (M from about 0.066 to 2: Taylor-Hood paths that leave a
       cavitated bulb), else "damage". The secant damage chi = s (2 - s) makes the cavity volume's
       gradient jump where a node switches between loading and unloading, and on the way out of a
@@ -883,7 +893,12 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
         defaulted.append("sigma_max")
     sigma_max = validate.positive("sigma_max", sigma_max)
     if pressure is None:
-        pressure = "dg0" if V_star > BULB_ONSET_VOLUME or H >= FRICTION_DG0_H else "continuous"
+        if V_star > LARGE_BULB_ONSET_VOLUME and nu < 0.5:
+            pressure = "dg1"
+        elif V_star > BULB_ONSET_VOLUME or H >= FRICTION_DG0_H:
+            pressure = "dg0"
+        else:
+            pressure = "continuous"
         defaulted.append("pressure")
     if h_min is None:
         level = validate.integer("level", level, minimum=0)

@@ -145,6 +145,10 @@ def test_default_settings_follow_the_regime_of_M():
     # Intermediate M: stronger than mu, the dg0 pressure and the C1 opened indicator where the path
     # leaves a cavitated bulb (1 < V* <= 50; V* = 24 at M = 0.1); Taylor-Hood from M ~ 2 on.
     assert [default_settings(M)["pressure"] for M in (0.1, 1.0, 3.0)] == ["dg0", "dg0", "continuous"]
+    # ... and dg1 for a compressible gel on the long cavitation path (V* > 50) only
+    assert [default_settings(M, nu=0.49)["pressure"] for M in (0.01, 0.1, 10.0)] == [
+        "dg1", "dg0", "continuous"]
+    assert default_settings(0.01, nu=0.45, H=1.0)["pressure"] == "dg1"
     # ... and dg0 on the strongly friction-limited paths (H >= 1) at every M
     assert [default_settings(10.0, H=H)["pressure"] for H in (0.0, 0.316, 1.0, 100.0)] == [
         "continuous", "continuous", "dg0", "dg0"]
@@ -179,6 +183,23 @@ def test_cli_small_M_cavitates_with_the_defaults(run_cli, tmp_path):
     assert summary["max_energy_balance_error"] < 1e-3
     assert summary["jumps_stepped_over"] == [] and summary["snaps_crossed"] == []
     assert summary["newton_cycles_accepted"] == 0
+
+
+def test_compressible_gel_cavitates_with_the_defaults():
+    # M = 0.01 at nu = 0.49: on dg0 Newton found no equilibrium past V = 17.3 (the crack-tip cell of
+    # the defect edge); the default dg1 must carry the bulb past a hemisphere with the front pinned,
+    # at the cavity pressure of the dg0 path where that one completes (nu = 0.45: within 0.4 %
+    # at V = 394.6 when measured), and its energy balanced.
+    stiff = delaminate(0.01, 30.0, nu=0.49, per_decade=4)
+    assert stiff.pressure == "dg1" and stiff.newton_failures == 0
+    assert stiff.samples[-1].r_b == 1.0 and stiff.V_star is None
+    assert stiff.samples[-1].theta_deg > 120.0 and 2.5 < stiff.samples[-1].p < 3.4
+    assert max(s.energy_balance_error for s in stiff.samples if s.work > 0) < 1e-2
+    on_dg1 = delaminate(0.01, 30.0, nu=0.45, per_decade=4)
+    on_dg0 = delaminate(0.01, 30.0, nu=0.45, per_decade=4, pressure="dg0")
+    assert on_dg1.pressure == "dg1"
+    assert on_dg1.samples[-1].p == pytest.approx(on_dg0.samples[-1].p, rel=5e-3)
+    assert on_dg1.samples[-1].h == pytest.approx(on_dg0.samples[-1].h, rel=5e-3)
 
 
 @pytest.mark.slow
