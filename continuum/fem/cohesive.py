@@ -14,6 +14,18 @@ irreversibility, contact) and its derivation: :mod:`continuum.fem.cohesive_law`.
 Where the interface has "opened" the biofilm fills the gap, so the pressure acts there too: the
 cavity volume is V(u) = int_defect + int_interface chi, with the opened indicator chi a continuous
 function of the current kappa (``opened``: :func:`continuum.fem.cohesive_law.opened_indicator`).
+
+Under basal friction (H > 0) the biofilm covers the debonded area A that friction resists
+(:mod:`continuum.fem.friction_law`), so by default its pressure acts on the same weight (opened
+"area": chi = the energy fraction on the opening scale c delta_c of A). A friction-limited path
+carries a cavity pressure far above the interface strength (M = 100, H = 100: p = 1.6 mu against
+sigma_max = 0.32 mu at V = 5), and with the secant damage as chi (0.75 at half the critical opening)
+that pressure pried the softening interface open ahead of the cavity: a film lifted by about delta_c
+over 1 r_i beyond the cavity's edge, a process zone of 2.05 r_i (10.7 l_c) and r_b 11 % above
+eq. (14), 118 failed solves in 4614 Newton iterations (43 s to V = 5, the 2-core Debian 12 VM,
+2026-12-24). With chi on the friction area the same path has a zone of 0.11 r_i, r_b 2.8 % above
+eq. (14), no failed solve in 180 iterations (3.9 s); the friction checks of docs/cohesive.md were
+measured so.
 """
 
 import dataclasses
@@ -145,9 +157,9 @@ class CohesiveBlister(Blister):
         Refinement level: the base cell size is min(0.08, l_c / 2.5) / 2^level.
     nu : float
         Poisson ratio (0.5 or [0.25, 0.5): continuum.fem.blister.check_nu).
-    opened : {"damage", "opening", "softening", "energy"}, optional
+    opened : {"damage", "opening", "softening", "energy", "area"}, optional
         Definition of the part of the interface on which the pressure acts; default from M
-        (:func:`default_settings`).
+        (:func:`default_settings`): "area" (the friction area) under friction.
     beta : float
         See :class:`CubicLaw`.
     toughness : callable, optional
@@ -340,16 +352,21 @@ class CohesiveBlister(Blister):
         self._interface_energy = psi * 2 * math.pi * R * ds(INTERFACE)
         self._dissipated = dissipated * 2 * math.pi * R * ds(INTERFACE)
         stored = energy_fraction(u, self.kappa, self.gamma, self.law)
-        chi = opened_indicator(kappa, self.gamma, self.law, self.opened, stored)
-        volume = cavity_volume(u, R, ds(DEFECT)) + cavity_volume(u, R, ds(INTERFACE), chi)
         # The debonded area A = pi r_i^2 + int psi / Gamma 2 pi R dR (continuum.fem.friction_law);
         # its rate is what basal friction resists.
         if self.H > 0.0:
             # the same cubic energy fraction on the opening scale c delta_c, c = sqrt(1 + f / Gamma)
             # (continuum.fem.friction_law.friction_opening_factor), updated after every step
             self.opening_scale = dolfinx.fem.Constant(self.mesh, float(self.friction_opening or 1.0))
-            stored = energy_fraction(u, self.kappa, self.gamma * self.opening_scale, self.law)
-        self._opened_area = stored * 2 * math.pi * R * ds(INTERFACE)
+            area_weight = energy_fraction(u, self.kappa, self.gamma * self.opening_scale, self.law)
+        else:
+            area_weight = stored
+        # opened "area": the biofilm fills, and its pressure acts on, the debonded area friction
+        # resists (module docstring)
+        chi = opened_indicator(kappa, self.gamma, self.law, self.opened,
+                               area_weight if self.opened == "area" else stored)
+        volume = cavity_volume(u, R, ds(DEFECT)) + cavity_volume(u, R, ds(INTERFACE), chi)
+        self._opened_area = area_weight * 2 * math.pi * R * ds(INTERFACE)
         # Pseudo-viscous term for crossing a snap-through (relax_to); zero along a stable path.
         self.viscosity = dolfinx.fem.Constant(self.mesh, 0.0)
         self.w_previous = dolfinx.fem.Function(self.W)
@@ -873,8 +890,9 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
       condition of the incompressible limit on triangles); on the paths that leave a bulb
       (1 < V* <= 50) dg0 and dg1 agree (M = 0.1 and 1 at nu = 0.49 to V = 394.6: r_b within 0.1 %)
       and dg0 is the faster, so it stays there.
-    * opened = "energy" where 1 < V* <= 50 (M from about 0.066 to 2: Taylor-Hood paths that leave a
-      cavitated bulb), else "damage". The secant damage chi = s (2 - s) makes the cavity volume's
+    * opened = "area" (the debonded area that friction resists, module docstring) wherever H > 0;
+      without friction "energy" where 1 < V* <= 50 (M from about 0.066 to 2: Taylor-Hood paths that
+      leave a cavitated bulb), else "damage". The secant damage chi = s (2 - s) makes the cavity volume's
       gradient jump where a node switches between loading and unloading, and on the way out of a
       bulb Newton cycled there at every step size: with "damage" M = 0.1 stopped at V = 92.5 (H = 0)
       and 121 (H = 1e-3), M = 1 at V = 76 (H = 1e-3); with "energy" (C1) M = 0.1 reached V = 430
@@ -906,7 +924,7 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
         h_min = min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH) / 2.0**level
         defaulted.append("h_min")
     if opened is None:
-        opened = "energy" if bulb else "damage"
+        opened = "area" if H > 0.0 else ("energy" if bulb else "damage")
         defaulted.append("opened")
     opened = validate.choice("opened", opened, OPENED)
     return {"sigma_max": sigma_max, "pressure": pressure, "h_min": h_min, "opened": opened,

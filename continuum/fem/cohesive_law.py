@@ -80,7 +80,8 @@ __all__ = ["OPENED", "OPENED_RAMP_START", "CONTACT_STIFFNESS", "fracture_energy"
 
 # Where the biofilm pressure acts on the interface, as chi(s), s = kappa / delta_c: the start of the
 # ramp of chi (None: the secant damage 1 - S / K0). See opened_indicator.
-OPENED_RAMP_START = {"damage": None, "opening": 0.0, "softening": 1.0 / 3.0, "energy": None}
+OPENED_RAMP_START = {"damage": None, "opening": 0.0, "softening": 1.0 / 3.0, "energy": None,
+                     "area": None}
 OPENED = tuple(OPENED_RAMP_START)
 CONTACT_STIFFNESS = 100.0  # floor of the compression penalty, mu / r_i
 MAX_HISTORY_WIDTH = 0.1  # of delta_c: beyond it the rounding moves the envelope's peak (at delta_c / 3)
@@ -232,8 +233,11 @@ def opened_indicator(kappa, gamma, law, opened, stored_fraction=None):
 
     ``opened`` is ``"damage"`` (chi = 1 - S / K0 = s (2 - s), the secant damage), ``"opening"``
     (chi = s), ``"softening"`` (a smoothstep from 0 at the peak traction, s = 1/3, to 1 where the
-    traction is gone, s = 1) or ``"energy"`` (chi = :func:`energy_fraction`, passed as
-    ``stored_fraction``; C1 in u, where the others are only C0 across loading/unloading).
+    traction is gone, s = 1), ``"energy"`` (chi = :func:`energy_fraction`, passed as
+    ``stored_fraction``; C1 in u, where the others are only C0 across loading/unloading) or
+    ``"area"`` (chi = the weight of the debonded area that basal friction resists, the same
+    energy fraction on the opening scale c delta_c of :mod:`continuum.fem.friction_law`, passed as
+    ``stored_fraction``; "energy" when there is no friction, c = 1).
 
     chi is a continuous function of the current kappa = max(kappa_hist, lambda(u)), so the cavity
     volume V(u) is differentiated with everything else and the tangent stays the exact Hessian of the
@@ -246,9 +250,9 @@ def opened_indicator(kappa, gamma, law, opened, stored_fraction=None):
     order in the step (work - stored energy 1.2 %, 6 %, 8 % of the work for steps of 2 %, 10 %, 30 %
     in V).
     """
-    if opened == "energy":
+    if opened in ("energy", "area"):
         if stored_fraction is None:
-            raise ValueError('opened="energy" needs the stored_fraction of energy_fraction')
+            raise ValueError(f'opened="{opened}" needs the stored_fraction of energy_fraction')
         return stored_fraction
     s = ufl.min_value(kappa / critical_opening(gamma, law.sigma_max), 1.0)
     start = OPENED_RAMP_START[opened]

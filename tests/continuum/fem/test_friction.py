@@ -76,13 +76,18 @@ def test_friction_path_is_classified_friction_limited(friction_path):
 def test_vanishing_friction_recovers_the_frictionless_path():
     # H -> 0 must approach H = 0 continuously: the friction force k (A - A_n) and its rank-one
     # tangent vanish with H. A wrong sign or a force without the 1/ln(V/V_n) would not.
-    plain = delaminate(10.0, 1.0, per_decade=4)
-    tiny = delaminate(10.0, 1.0, H=1e-6, per_decade=4)
-    for a, b in zip(plain.samples, tiny.samples):
-        assert b.r_b == pytest.approx(a.r_b, rel=1e-5)
-        assert b.p == pytest.approx(a.p, rel=1e-5)
-    assert plain.samples[-1].r_b > 1.1
-    assert tiny.samples[-1].friction < 1e-5 * tiny.samples[-1].work
+    # Under friction the pressure acts by default on the friction area (opened "area"), which is
+    # "energy" as c -> 1; with the indicator held fixed, each pair must agree.
+    for opened in ("damage", "energy"):
+        plain = delaminate(10.0, 1.0, per_decade=4, opened=opened)
+        tiny = delaminate(10.0, 1.0, H=1e-6, per_decade=4,
+                          opened=opened if opened == "damage" else None)
+        assert tiny.opened == opened if opened == "damage" else tiny.opened == "area"
+        for a, b in zip(plain.samples, tiny.samples):
+            assert b.r_b == pytest.approx(a.r_b, rel=1e-5)
+            assert b.p == pytest.approx(a.p, rel=1e-5)
+        assert plain.samples[-1].r_b > 1.1
+        assert tiny.samples[-1].friction < 1e-5 * tiny.samples[-1].work
 
 
 def test_fracture_energy_units_of_friction_law():
