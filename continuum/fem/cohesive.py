@@ -890,9 +890,11 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
       condition of the incompressible limit on triangles); on the paths that leave a bulb
       (1 < V* <= 50) dg0 and dg1 agree (M = 0.1 and 1 at nu = 0.49 to V = 394.6: r_b within 0.1 %)
       and dg0 is the faster, so it stays there.
-    * opened = "area" (the debonded area that friction resists, module docstring) wherever H > 0;
-      without friction "energy" where 1 < V* <= 50 (M from about 0.066 to 2: Taylor-Hood paths that
-      leave a cavitated bulb), else "damage". The secant damage chi = s (2 - s) makes the cavity volume's
+    * opened = "area" (the debonded area that friction resists, module docstring) where H > 0 and
+      V* <= 50; without friction "energy" where 1 < V* <= 50 (M from about 0.066 to 2: Taylor-Hood
+      paths that leave a cavitated bulb), else "damage". On the long cavitation path (V* > 50,
+      M = 0.01) "area" stopped Newton at V = 9.4 for every H of the regime diagram (2026-12-24), as
+      "energy" does there; nothing breaks on that path, so friction has no area to act on. The secant damage chi = s (2 - s) makes the cavity volume's
       gradient jump where a node switches between loading and unloading, and on the way out of a
       bulb Newton cycled there at every step size: with "damage" M = 0.1 stopped at V = 92.5 (H = 0)
       and 121 (H = 1e-3), M = 1 at V = 76 (H = 1e-3); with "energy" (C1) M = 0.1 reached V = 430
@@ -924,7 +926,12 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
         h_min = min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH) / 2.0**level
         defaulted.append("h_min")
     if opened is None:
-        opened = "area" if H > 0.0 else ("energy" if bulb else "damage")
+        if V_star > LARGE_BULB_ONSET_VOLUME:
+            opened = "damage"
+        elif H > 0.0:
+            opened = "area"
+        else:
+            opened = "energy" if bulb else "damage"
         defaulted.append("opened")
     opened = validate.choice("opened", opened, OPENED)
     return {"sigma_max": sigma_max, "pressure": pressure, "h_min": h_min, "opened": opened,

@@ -161,8 +161,9 @@ def test_default_settings_follow_the_regime_of_M():
     assert bulb["h_min"] == pytest.approx(0.08, rel=1e-12)
     assert [default_settings(M)["opened"] for M in (0.01, 0.1, 1.0, 3.0, 10.0, 100.0)] == [
         "damage", "energy", "energy", "damage", "damage", "damage"]
-    # ... and under friction the debonded area friction resists, at every M
-    assert {default_settings(M, H=1e-3)["opened"] for M in (0.01, 0.1, 10.0, 100.0)} == {"area"}
+    # ... and under friction the debonded area friction resists, except on the long cavitation path
+    assert [default_settings(M, H=1e-3)["opened"] for M in (0.01, 0.1, 10.0, 100.0)] == [
+        "damage", "area", "area", "area"]
     # Whatever the caller sets is kept.
     mine = default_settings(0.01, sigma_max=300.0, pressure="continuous", h_min=0.04, opened="softening")
     assert mine == {"sigma_max": 300.0, "pressure": "continuous", "h_min": 0.04, "opened": "softening",
