@@ -29,7 +29,7 @@ def configure(parser):
                         help=f"mesh level: base cells min(0.08, l_c/2.5) / 2^level (default {DEFAULT_LEVEL})")
     parser.add_argument("--opened", choices=OPENED, default=None,
                         help="where the pressure acts on the interface (default area, the debonded "
-                             "area friction resists, where H > 0 and the energy model's onset V* <= 50; "
+                             "area friction resists, where H >= 10 and the energy model's onset V* <= 1; "
                              "else energy where V* lies in (1, 50], i.e. M ~ 0.066-2, else damage)")
     parser.add_argument("--pressure", choices=("continuous", "dg0", "dg1"), default=None,
                         help="pressure space: continuous (Taylor-Hood), dg0 or dg1 (default dg0 where "

@@ -16,16 +16,16 @@ cavity volume is V(u) = int_defect + int_interface chi, with the opened indicato
 function of the current kappa (``opened``: :func:`continuum.fem.cohesive_law.opened_indicator`).
 
 Under basal friction (H > 0) the biofilm covers the debonded area A that friction resists
-(:mod:`continuum.fem.friction_law`), so by default its pressure acts on the same weight (opened
-"area": chi = the energy fraction on the opening scale c delta_c of A). A friction-limited path
+(:mod:`continuum.fem.friction_law`), so its pressure may act on the same weight (opened "area":
+chi = the energy fraction on the opening scale c delta_c of A; the default from H = FRICTION_AREA_H
+on where there is no bulb, :func:`default_settings`). A friction-limited path
 carries a cavity pressure far above the interface strength (M = 100, H = 100: p = 1.6 mu against
 sigma_max = 0.32 mu at V = 5), and with the secant damage as chi (0.75 at half the critical opening)
 that pressure pried the softening interface open ahead of the cavity: a film lifted by about delta_c
 over 1 r_i beyond the cavity's edge, a process zone of 2.05 r_i (10.7 l_c) and r_b 11 % above
 eq. (14), 118 failed solves in 4614 Newton iterations (43 s to V = 5, the 2-core Debian 12 VM,
 2026-12-24). With chi on the friction area the same path has a zone of 0.11 r_i, r_b 2.8 % above
-eq. (14), no failed solve in 180 iterations (3.9 s); the friction checks of docs/cohesive.md were
-measured so.
+eq. (14), no failed solve in 180 iterations (3.9 s).
 """
 
 import dataclasses
@@ -83,6 +83,15 @@ BULB_STRENGTH_FACTOR = 0.4
 # completes, 3.915 against 3.785 (3.905), 109 s (82 s); H = 1 stops at V = 244.6 (165.9). At
 # M = 100 both stop: H = 5.6 at V = 278.4 (260.3), H = 100 at 2.51 (6.95).
 FRICTION_DG0_H = 1.0
+
+# From this friction number on, on paths without a bulb (V* <= BULB_ONSET_VOLUME), the pressure acts
+# on the friction area (opened "area", module docstring) by default. Measured over the regime
+# diagram (to V = 394.6, 2026-12-24, docs/cohesive.md) with "area" at every H > 0: it completes the
+# strongly friction-limited paths that stopped with the secant damage (M = 100, H = 100; M = 100,
+# H = 1e3 to V = 1e3) and runs M = 10, H = 100 without a failed solve, but stopped M = 10, H = 5.6
+# (a front jump at V = 140.7 that the secant damage's path does not make) and the bulb paths of
+# M = 0.1 at H = 0.32, 5.6 and 100 (no equilibrium past V = 20-30; "energy" runs them).
+FRICTION_AREA_H = 10.0
 # Under basal friction (H > 0) the front cannot jump: friction resists the rate of the debonded area,
 # so a crossing (a snap-through crossed or a jump stepped over) that moves the broken front by more
 # than a base cell and sets free more than this fraction of the work done so far is a path the step
@@ -890,12 +899,13 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
       condition of the incompressible limit on triangles); on the paths that leave a bulb
       (1 < V* <= 50) dg0 and dg1 agree (M = 0.1 and 1 at nu = 0.49 to V = 394.6: r_b within 0.1 %)
       and dg0 is the faster, so it stays there.
-    * opened = "area" (the debonded area that friction resists, module docstring) where H > 0 and
-      V* <= 50; without friction "energy" where 1 < V* <= 50 (M from about 0.066 to 2: Taylor-Hood
-      paths that leave a cavitated bulb), else "damage". On the long cavitation path (V* > 50,
-      M = 0.01) "area" stopped Newton at V = 9.4 for every H of the regime diagram (2026-12-24), as
-      "energy" does there; nothing breaks on that path, so friction has no area to act on. The secant damage chi = s (2 - s) makes the cavity volume's
-      gradient jump where a node switches between loading and unloading, and on the way out of a
+    * opened = "area" (the debonded area that friction resists, module docstring) where
+      H >= FRICTION_AREA_H = 10 and V* <= 1 (strongly friction-limited paths without a bulb); else
+      "energy" where 1 < V* <= 50 (M from about 0.066 to 2: Taylor-Hood paths that leave a
+      cavitated bulb), else "damage". Measured with "area" wherever H > 0 (2026-12-24): on the long
+      cavitation path (M = 0.01) it stopped Newton at V = 9.4 for every H of the regime diagram, as
+      "energy" does there, and the other stops are those of FRICTION_AREA_H. The secant damage
+      chi = s (2 - s) makes the cavity volume's gradient jump where a node switches between loading and unloading, and on the way out of a
       bulb Newton cycled there at every step size: with "damage" M = 0.1 stopped at V = 92.5 (H = 0)
       and 121 (H = 1e-3), M = 1 at V = 76 (H = 1e-3); with "energy" (C1) M = 0.1 reached V = 430
       (H = 0) and M = 1 passed V = 222 (H = 1e-3). Where the onset is early (M = 10) both run; "damage"
@@ -926,9 +936,7 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
         h_min = min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH) / 2.0**level
         defaulted.append("h_min")
     if opened is None:
-        if V_star > LARGE_BULB_ONSET_VOLUME:
-            opened = "damage"
-        elif H > 0.0:
+        if H >= FRICTION_AREA_H and V_star <= BULB_ONSET_VOLUME:
             opened = "area"
         else:
             opened = "energy" if bulb else "damage"

@@ -161,9 +161,11 @@ def test_default_settings_follow_the_regime_of_M():
     assert bulb["h_min"] == pytest.approx(0.08, rel=1e-12)
     assert [default_settings(M)["opened"] for M in (0.01, 0.1, 1.0, 3.0, 10.0, 100.0)] == [
         "damage", "energy", "energy", "damage", "damage", "damage"]
-    # ... and under friction the debonded area friction resists, except on the long cavitation path
-    assert [default_settings(M, H=1e-3)["opened"] for M in (0.01, 0.1, 10.0, 100.0)] == [
-        "damage", "area", "area", "area"]
+    # ... and under strong friction without a bulb the debonded area friction resists
+    assert [default_settings(M, H=100.0)["opened"] for M in (0.01, 0.1, 10.0, 100.0)] == [
+        "damage", "energy", "area", "area"]
+    assert [default_settings(10.0, H=H)["opened"] for H in (1e-3, 5.6, 10.0)] == [
+        "damage", "damage", "area"]
     # Whatever the caller sets is kept.
     mine = default_settings(0.01, sigma_max=300.0, pressure="continuous", h_min=0.04, opened="softening")
     assert mine == {"sigma_max": 300.0, "pressure": "continuous", "h_min": 0.04, "opened": "softening",

@@ -76,18 +76,29 @@ def test_friction_path_is_classified_friction_limited(friction_path):
 def test_vanishing_friction_recovers_the_frictionless_path():
     # H -> 0 must approach H = 0 continuously: the friction force k (A - A_n) and its rank-one
     # tangent vanish with H. A wrong sign or a force without the 1/ln(V/V_n) would not.
-    # Under friction the pressure acts by default on the friction area (opened "area"), which is
-    # "energy" as c -> 1; with the indicator held fixed, each pair must agree.
-    for opened in ("damage", "energy"):
-        plain = delaminate(10.0, 1.0, per_decade=4, opened=opened)
-        tiny = delaminate(10.0, 1.0, H=1e-6, per_decade=4,
-                          opened=opened if opened == "damage" else None)
-        assert tiny.opened == opened if opened == "damage" else tiny.opened == "area"
+    # The same with the pressure on the friction area (opened "area"), which is "energy" as c -> 1.
+    for opened, frictionless in (("damage", "damage"), ("area", "energy")):
+        plain = delaminate(10.0, 1.0, per_decade=4, opened=frictionless)
+        tiny = delaminate(10.0, 1.0, H=1e-6, per_decade=4, opened=opened)
         for a, b in zip(plain.samples, tiny.samples):
             assert b.r_b == pytest.approx(a.r_b, rel=1e-5)
             assert b.p == pytest.approx(a.p, rel=1e-5)
         assert plain.samples[-1].r_b > 1.1
         assert tiny.samples[-1].friction < 1e-5 * tiny.samples[-1].work
+
+
+def test_strong_friction_presses_on_the_friction_area():
+    # M = 100, H = 100: the cavity pressure (1.1-1.6 mu) is far above the interface strength
+    # (0.32 mu). With the pressure on the secant damage it pried the softening interface open ahead
+    # of the cavity (a process zone of 2.05 r_i, r_b 11 % above eq. (14), 118 failed solves to
+    # V = 5); on the friction area, the default here, the zone stays short and r_b near eq. (14).
+    path = delaminate(100.0, 5.0, H=100.0, per_decade=4)
+    assert path.opened == "area"
+    assert max(s.process_zone for s in path.samples) < 0.3
+    assert path.samples[-1].p > 3 * path.sigma_max
+    r_b = path.samples[-1].r_b
+    assert abs(r_b / path.model_radius([5.0])[-1] - 1.0) < 0.05
+    assert max(s.energy_balance_error for s in path.samples if s.work > 0) < 0.01
 
 
 def test_fracture_energy_units_of_friction_law():
