@@ -34,8 +34,9 @@ def solve_factorised(ksp, pairs, blocks):
     With MUMPS the right-hand sides go as the columns of one dense block to a single MatMatSolve of
     the factor. Measured on the two solves of a bordered Newton iteration (M = 10 cohesive blister,
     13 561 dofs, the 2-core Debian 12 VM, 2026-12-24): 2.86 ms against 2.87 + 2.47 ms for two KSP
-    solves serially, 4.68 ms against 3.86 + 2.71 ms on 2 ranks (the factorisation itself 16-17 ms).
-    ``blocks`` (a dict) keeps the dense blocks between calls, keyed by the number of columns;
+    solves serially, 4.68 ms against 3.86 + 2.71 ms on 2 ranks (the factorisation itself 16-17 ms);
+    over the whole M = 10 path to V = 1e3 on 2 ranks (1446 iterations) the 2.7 s it saves lie within
+    that VM's +-10 % wall-time noise (docs/benchmarks.md). ``blocks`` (a dict) keeps the dense blocks between calls, keyed by the number of columns;
     :func:`destroy_blocks` frees them.
     """
     pc = ksp.getPC()
