@@ -979,7 +979,7 @@ def warn_unresolved_front(result):
         f"lengths (at V = {V:.4g}; more than {PROCESS_ZONE_COHESIVE_LENGTHS:g}): r_b there is not a "
         "resolved sharp-front result (M = 100, H = 5.6 with such a zone ends 10.6 % above eq. (14)); "
         "a larger --sigma-max shortens the zone, though under strong friction the stronger paths "
-        "measured stop early with exit 3 (M = 10, H = 100 at twice the default strength: V = 207)"),
+        "measured stop early with exit 3 (M = 10, H = 100 at twice the default strength: V = 378)"),
         stacklevel=2)
     return True
 
