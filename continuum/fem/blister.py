@@ -32,7 +32,7 @@ from biofilm.errors import ConvergenceError
 from continuum.fem import _dolfinx as dfx
 from continuum.fem.materials import displacement_gradient, lame_lambda, neo_hookean_mixed
 from continuum.fem.mesh import load
-from continuum.fem.solvers import destroy_blocks, direct_solver, solve_factorised
+from continuum.fem.solvers import direct_solver
 from meshes.blister import blister_msh, AXIS, BONDED, DELAMINATED
 
 __all__ = ["State", "Blister", "cavity_volume", "check_nu", "NU_MIN"]
@@ -173,7 +173,6 @@ class Blister:
             pc.setFactorSetUpSolverType()
             pc.getFactorMatrix().setMumpsIcntl(14, 200)
         self._apex = self._apex_dof()
-        self._blocks = {}  # dense right-hand-side blocks of solve_factorised
         self.factorizations = 0  # for benchmarks: the cost of a path is about one per iteration
         self.V = 0.0
         self._tangent = None  # (b, g.b) at the last converged state, for the predictor
@@ -332,12 +331,10 @@ class Blister:
         failed solves) against 88 s (1446, 6) with a fresh tangent each iterate.
         """
         self.ksp.setOperators(self.K)
+        self.ksp.solve(self.G, self.a)
+        self.ksp.solve(self.g, self.b)
         self.factorizations += 1
-        return solve_factorised(self.ksp, self._tangent_systems(), self._blocks)
-
-    def _tangent_systems(self):
-        """The (right-hand side, solution) pairs solved with each factorisation of K."""
-        return ((self.G, self.a), (self.g, self.b))
+        return self.ksp.getConvergedReason()
 
     #: Step control of solve_to: grow the log-V step by half after at most this many iterations,
     #: shrink it to 0.7 after more than ``step_shrink_above``.
@@ -465,7 +462,6 @@ class Blister:
         """Free the PETSc objects."""
         for obj in (self.ksp, self.K, self.G, self.g, self.a, self.b):
             obj.destroy()
-        destroy_blocks(self._blocks)
 
 
 def cavity_volume(u, R, ds_face, weight=None):

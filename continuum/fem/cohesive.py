@@ -415,24 +415,19 @@ class CohesiveBlister(Blister):
             self._assemble_vector(self.area_gradient, self._forms["area_gradient"])
         return super()._assemble_residual()
 
-    def _tangent_systems(self):
-        systems = super()._tangent_systems()
-        if self._friction_k == 0.0:
-            return systems
-        return systems + ((self.area_gradient, self._area_solve),)
-
     def _solve_tangent(self):
         reason = super()._solve_tangent()
         k = self._friction_k
         if k == 0.0 or reason < 0:
             return reason
         # (K + k q q^T)^-1 y = K^-1 y - k (q . K^-1 y) / (1 + k q . K^-1 q) K^-1 q, q = dA/dw: one
-        # more right-hand side of the factorisation (c = K^-1 q) instead of a dense row in the matrix.
+        # more triangular solve instead of a dense row in the matrix.
         q, c = self.area_gradient, self._area_solve
+        self.ksp.solve(q, c)
         denominator = 1.0 + k * q.dot(c)
         for vec in (self.a, self.b):
             vec.axpy(-k * q.dot(vec) / denominator, c)
-        return reason
+        return self.ksp.getConvergedReason()
 
     def _converged(self):
         if self.H > 0.0 and float(self.viscosity.value) == 0.0:
