@@ -29,12 +29,13 @@ def configure(parser):
                         help=f"mesh level: base cells min(0.08, l_c/2.5) / 2^level (default {DEFAULT_LEVEL})")
     parser.add_argument("--opened", choices=OPENED, default=None,
                         help="where the pressure acts on the interface (default area, the debonded "
-                             "area friction resists, where H >= 10 and the energy model's onset V* <= 1; "
-                             "else energy where V* lies in (1, 50], i.e. M ~ 0.066-2, else damage)")
+                             "area friction resists, where the energy model's onset V* <= 1 and "
+                             "H >= 10, or H > 0 and M >= 100; else energy where V* lies in (1, 50], "
+                             "i.e. M ~ 0.066-2, else damage)")
     parser.add_argument("--pressure", choices=("continuous", "dg0", "dg1"), default=None,
                         help="pressure space: continuous (Taylor-Hood), dg0 or dg1 (default dg0 where "
                              "the energy model's onset V* lies beyond 1, i.e. M < ~2, or H >= 1, "
-                             "dg1 where V* > 50 and nu < 0.5, else continuous)")
+                             "dg1 where V* > 50 and 0.45 <= nu < 0.5, else continuous)")
     parser.add_argument("--h-min", type=float, default=None,
                         help="base cell size / r_i, overriding --level (paths on which nothing breaks); "
                              "the values chosen for unset options are in the JSON under \"defaults\"")

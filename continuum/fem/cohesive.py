@@ -18,7 +18,7 @@ function of the current kappa (``opened``: :func:`continuum.fem.cohesive_law.ope
 Under basal friction (H > 0) the biofilm covers the debonded area A that friction resists
 (:mod:`continuum.fem.friction_law`), so its pressure may act on the same weight (opened "area":
 chi = the energy fraction on the opening scale c delta_c of A; the default from H = FRICTION_AREA_H
-on where there is no bulb, :func:`default_settings`). A friction-limited path
+or M = FRICTION_AREA_M on where there is no bulb, :func:`default_settings`). A friction-limited path
 carries a cavity pressure far above the interface strength (M = 100, H = 100: p = 1.6 mu against
 sigma_max = 0.32 mu at V = 5), and with the secant damage as chi (0.75 at half the critical opening)
 that pressure pried the softening interface open ahead of the cavity: a film lifted by about delta_c
@@ -84,14 +84,22 @@ BULB_STRENGTH_FACTOR = 0.4
 # M = 100 both stop: H = 5.6 at V = 278.4 (260.3), H = 100 at 2.51 (6.95).
 FRICTION_DG0_H = 1.0
 
-# From this friction number on, on paths without a bulb (V* <= BULB_ONSET_VOLUME), the pressure acts
-# on the friction area (opened "area", module docstring) by default. Measured over the regime
-# diagram (to V = 394.6, 2026-12-24, docs/cohesive.md) with "area" at every H > 0: it completes the
-# strongly friction-limited paths that stopped with the secant damage (M = 100, H = 100; M = 100,
-# H = 1e3 to V = 1e3) and runs M = 10, H = 100 without a failed solve, but stopped M = 10, H = 5.6
-# (a front jump at V = 140.7 that the secant damage's path does not make) and the bulb paths of
-# M = 0.1 at H = 0.32, 5.6 and 100 (no equilibrium past V = 20-30; "energy" runs them).
+# From this friction number on, or this modulus number on at any H > 0, on paths without a bulb
+# (V* <= BULB_ONSET_VOLUME), the pressure acts on the friction area (opened "area", module
+# docstring) by default. Measured over the regime diagram (to V = 394.6, 2026-12-24,
+# docs/cohesive.md) with "area" at every H > 0: at M = 100 all five H complete (r_b within 1.4 % of
+# eq. (14) for H <= 5.6, +6.1 % at H = 100), where the secant damage stopped H = 5.6 (a front jump at
+# V = 336, or with a 3.8 r_i process zone) and H = 100; M = 10, H = 100 runs without a failed solve
+# (70 with the damage to V = 1e3), and M = 100, H = 1e3 reaches V = 1e3 (the damage stops at 1.455).
+# But "area" stopped M = 10, H = 5.6 (a front jump at V = 140.7 that the damage's path does not make)
+# and the bulb paths of M = 0.1 at H = 0.32, 5.6 and 100 (no equilibrium past V = 20-30; "energy"
+# runs them), so below M = 100 it starts at H = 10.
 FRICTION_AREA_H = 10.0
+FRICTION_AREA_M = 100.0
+
+# From this Poisson ratio up to (not including) 1/2 the long cavitation path takes the dg1 pressure
+# (default_settings).
+DG1_NU_MIN = 0.45
 # Under basal friction (H > 0) the front cannot jump: friction resists the rate of the debonded area,
 # so a crossing (a snap-through crossed or a jump stepped over) that moves the broken front by more
 # than a base cell and sets free more than this fraction of the work done so far is a path the step
@@ -884,7 +892,8 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
       front of the lens, one base node of the process zone taking corrections of 0.1 - 0.7 r_i
       (M = 1, 2026-12-23: 111 failed solves to V = 133 and a stop at V = 204 with Taylor-Hood;
       with dg0 and the volume projections on, 7 to V = 133 and past V = 237).
-      A compressible gel (nu < 1/2) on the long cavitation path (V* > 50) takes dg1 instead: there
+      A nearly incompressible gel (DG1_NU_MIN = 0.45 <= nu < 1/2) on the long cavitation path
+      (V* > 50) takes dg1 instead: there
       dg0 stopped (exit 3, no equilibrium) at M = 0.01 at nu = 0.49 and 0.495 (V = 17.3 and 16.8 on
       the path to V = 30, 2026-12-24), the crack-tip cell of the defect edge stretched to ln J = 0.88
       at its centre while its mean dilatation is q / lambda; dg1 runs M = 0.01 to V = 394.6 at
@@ -893,9 +902,12 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
       3.2868; 0.45: 3.3376 against 3.3235). At nu = 1/2 dg0 stays (dg1 does not satisfy the inf-sup
       condition of the incompressible limit on triangles); on the paths that leave a bulb
       (1 < V* <= 50) dg0 and dg1 agree (M = 0.1 and 1 at nu = 0.49 to V = 394.6: r_b within 0.1 %)
-      and dg0 is the faster, so it stays there.
-    * opened = "area" (the debonded area that friction resists, module docstring) where
-      H >= FRICTION_AREA_H = 10 and V* <= 1 (strongly friction-limited paths without a bulb); else
+      and dg0 is the faster, so it stays there. Below nu = 0.45 dg0 stays too: at nu = 0.35 both
+      complete, at nu = 1/4 both stop (M = 0.01: V = 33.6 on dg0, 44.8 on dg1), and the agents'
+      cavitation reference (M = 0.0155, nu = 1/4) on dg1 moved its theta by up to 0.33 deg from
+      eq. (14)'s at small V, against 0.3 on dg0 (studies.agent_regimes' quick test).
+    * opened = "area" (the debonded area that friction resists, module docstring) where V* <= 1
+      (no bulb) and H >= FRICTION_AREA_H = 10, or H > 0 and M >= FRICTION_AREA_M = 100; else
       "energy" where 1 < V* <= 50 (M from about 0.066 to 2: Taylor-Hood paths that leave a
       cavitated bulb), else "damage". Measured with "area" wherever H > 0 (2026-12-24): on the long
       cavitation path (M = 0.01) it stopped Newton at V = 9.4 for every H of the regime diagram, as
@@ -918,7 +930,7 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
         defaulted.append("sigma_max")
     sigma_max = validate.positive("sigma_max", sigma_max)
     if pressure is None:
-        if V_star > LARGE_BULB_ONSET_VOLUME and nu < 0.5:
+        if V_star > LARGE_BULB_ONSET_VOLUME and DG1_NU_MIN <= nu < 0.5:
             pressure = "dg1"
         elif V_star > BULB_ONSET_VOLUME or H >= FRICTION_DG0_H:
             pressure = "dg0"
@@ -931,7 +943,8 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
         h_min = min(H_LEVEL0, l_c / CELLS_PER_COHESIVE_LENGTH) / 2.0**level
         defaulted.append("h_min")
     if opened is None:
-        if H >= FRICTION_AREA_H and V_star <= BULB_ONSET_VOLUME:
+        no_bulb = V_star <= BULB_ONSET_VOLUME
+        if H > 0.0 and (H >= FRICTION_AREA_H or M >= FRICTION_AREA_M) and no_bulb:
             opened = "area"
         else:
             opened = "energy" if bulb else "damage"

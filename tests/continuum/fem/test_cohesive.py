@@ -145,10 +145,11 @@ def test_default_settings_follow_the_regime_of_M():
     # Intermediate M: stronger than mu, the dg0 pressure and the C1 opened indicator where the path
     # leaves a cavitated bulb (1 < V* <= 50; V* = 24 at M = 0.1); Taylor-Hood from M ~ 2 on.
     assert [default_settings(M)["pressure"] for M in (0.1, 1.0, 3.0)] == ["dg0", "dg0", "continuous"]
-    # ... and dg1 for a compressible gel on the long cavitation path (V* > 50) only
+    # ... and dg1 for a nearly incompressible gel on the long cavitation path (V* > 50) only
     assert [default_settings(M, nu=0.49)["pressure"] for M in (0.01, 0.1, 10.0)] == [
         "dg1", "dg0", "continuous"]
     assert default_settings(0.01, nu=0.45, H=1.0)["pressure"] == "dg1"
+    assert default_settings(0.01, nu=0.25)["pressure"] == "dg0"
     # ... and dg0 on the strongly friction-limited paths (H >= 1) at every M
     assert [default_settings(10.0, H=H)["pressure"] for H in (0.0, 0.316, 1.0, 100.0)] == [
         "continuous", "continuous", "dg0", "dg0"]
@@ -166,6 +167,8 @@ def test_default_settings_follow_the_regime_of_M():
         "damage", "energy", "area", "area"]
     assert [default_settings(10.0, H=H)["opened"] for H in (1e-3, 5.6, 10.0)] == [
         "damage", "damage", "area"]
+    assert [default_settings(100.0, H=H)["opened"] for H in (0.0, 1e-3, 5.6)] == [
+        "damage", "area", "area"]
     # Whatever the caller sets is kept.
     mine = default_settings(0.01, sigma_max=300.0, pressure="continuous", h_min=0.04, opened="softening")
     assert mine == {"sigma_max": 300.0, "pressure": "continuous", "h_min": 0.04, "opened": "softening",
