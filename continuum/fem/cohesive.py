@@ -985,7 +985,8 @@ def warn_unresolved_front(result):
     warnings.warn(validate.RangeWarning(
         f"the process zone reached {zone:.3g} r_i = {zone / result.cohesive_length:.3g} cohesive "
         f"lengths (at V = {V:.4g}; more than {PROCESS_ZONE_COHESIVE_LENGTHS:g}): r_b there is not a "
-        "resolved sharp-front result (M = 100, H = 5.6 with such a zone ends 10.6 % above eq. (14)); "
+        "resolved sharp-front result (M = 100, H = 5.6 on the secant damage, with a 3.8 r_i zone, "
+        "ended 10.6 % above eq. (14)); "
         "a larger --sigma-max shortens the zone, though under strong friction the stronger paths "
         "measured stop early with exit 3 (M = 10, H = 100 at twice the default strength: V = 378)"),
         stacklevel=2)
