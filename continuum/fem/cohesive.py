@@ -176,7 +176,7 @@ class CohesiveBlister(Blister):
         Poisson ratio (0.5 or [0.25, 0.5): continuum.fem.blister.check_nu).
     opened : {"damage", "opening", "softening", "energy", "area"}, optional
         Definition of the part of the interface on which the pressure acts; default from M
-        (:func:`default_settings`): "area" (the friction area) under friction.
+        (:func:`default_settings`; "area", the friction area, under strong friction).
     beta : float
         See :class:`CubicLaw`.
     toughness : callable, optional
@@ -912,8 +912,8 @@ def default_settings(M, sigma_max=None, pressure=None, h_min=None, level=DEFAULT
       cavitated bulb), else "damage". Measured with "area" wherever H > 0 (2026-12-24): on the long
       cavitation path (M = 0.01) it stopped Newton at V = 9.4 for every H of the regime diagram, as
       "energy" does there, and the other stops are those of FRICTION_AREA_H. The secant damage
-      chi = s (2 - s) makes the cavity volume's gradient jump where a node switches between loading and unloading, and on the way out of a
-      bulb Newton cycled there at every step size: with "damage" M = 0.1 stopped at V = 92.5 (H = 0)
+      chi = s (2 - s) makes the cavity volume's gradient jump where a node switches between loading
+      and unloading, and on the way out of a bulb Newton cycled there at every step size: with "damage" M = 0.1 stopped at V = 92.5 (H = 0)
       and 121 (H = 1e-3), M = 1 at V = 76 (H = 1e-3); with "energy" (C1) M = 0.1 reached V = 430
       (H = 0) and M = 1 passed V = 222 (H = 1e-3). Where the onset is early (M = 10) both run; "damage"
       stays the default there, the path the accuracy tables measure.
