@@ -1093,10 +1093,25 @@ class Delamination:
 
     def friction_onset(self):
         """The volume at which friction takes over (the friction fraction first reaches
-        PHI_FRICTION, interpolated in ln V), or None."""
+        PHI_FRICTION, interpolated in ln V), or None.
+
+        When it is reached at the first sample past the onset, friction has taken over as the front
+        left the defect edge, and the volume is the onset :attr:`V_star`: the friction force has
+        built up while the process zone formed (it resists the growth of the debonded area, which
+        the zone's opening starts), so the fraction, zero while the front is pinned, jumps there,
+        and interpolating it across the jump would put the takeover anywhere in the bracket.
+        Measured (M = 10, H = 100, sigma_max = mu, to V = 3): with 8, 16 and 48 outputs a decade
+        the interpolation gave V = 0.861, 0.791, 0.808, the onset 0.761, 0.822, 0.815.
+        """
         from continuum.model.regimes import PHI_FRICTION
 
-        return crossing_volume([s.V for s in self.samples], self.friction_fractions(), PHI_FRICTION)
+        V = [s.V for s in self.samples]
+        phi = self.friction_fractions()
+        onset = crossing_volume(V, phi, PHI_FRICTION)
+        bracket = self.onset_bracket
+        if onset is not None and bracket is not None and bracket[0] < onset <= bracket[1]:
+            return self.V_star
+        return onset
 
     def model_radius(self, volumes):
         """r_b of eq. (14) at the same H and M on the shipped f table (H = 0: the quasi-static root

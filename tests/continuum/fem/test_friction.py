@@ -7,9 +7,10 @@ import os
 import numpy as np
 import pytest
 
-from continuum.fem.cohesive import delaminate, fracture_energy
+from continuum.fem.cohesive import crossing_volume, delaminate, fracture_energy
 from continuum.fem.friction_law import H_MAX, check_friction, friction_potential_coefficient
 from continuum.model import growth
+from continuum.model.regimes import PHI_FRICTION
 
 
 def test_friction_potential_coefficient_is_eta_over_8_pi_dt():
@@ -99,6 +100,23 @@ def test_strong_friction_presses_on_the_friction_area():
     r_b = path.samples[-1].r_b
     assert abs(r_b / path.model_radius([5.0])[-1] - 1.0) < 0.05
     assert max(s.energy_balance_error for s in path.samples if s.work > 0) < 0.01
+
+
+def test_strong_friction_with_a_short_process_zone_follows_eq_14_from_the_onset():
+    # M = 10, H = 100 at sqrt(2) times the default strength (l_c halved, 0.096 r_i): r_b within
+    # 1.5 % of eq. (14) from eq. (14)'s onset on (1.15 % measured; 1.8 % at the default strength,
+    # whose longer process zone pushes the front ahead), and friction takes over within x 1.5 of
+    # eq. (14)'s volume: at the onset, V = 0.72 against 0.564 (docs/cohesive.md, "Friction against
+    # eq. (14)"). Interpolating the friction fraction across its jump at the onset gave x 1.53.
+    path = delaminate(10.0, 10.0, H=100.0, sigma_max=math.sqrt(2.0))
+    V = np.array([s.V for s in path.samples])
+    r_b = np.array([s.r_b for s in path.samples])
+    ode = growth.integrate(100.0, 10.0, 10.0)
+    after = V >= ode.V_star
+    assert after.sum() >= 10 and r_b[-1] > 1.3
+    assert np.all(np.abs(r_b[after] / path.model_radius(V)[after] - 1.0) < 0.015)
+    ratio = path.friction_onset() / crossing_volume(ode.V, ode.friction_fraction, PHI_FRICTION)
+    assert 1.0 / 1.5 < ratio < 1.5, ratio
 
 
 def test_fracture_energy_units_of_friction_law():
