@@ -18,7 +18,7 @@ def _run(module, tmp_path, *extra):
 @pytest.mark.parametrize("name", ["energy_function", "regime_map", "contact_angle_vs_agarose",
                                   "ode_convergence", "fit_example", "cohesive_vs_energy_model",
                                   "delamination_bifurcation", "agents_vs_continuum",
-                                  "fe_regime_map", "agent_regimes"])
+                                  "fe_regime_map", "agent_regimes", "agent_regime_map"])
 def test_every_study_prints_help_without_running(name, capsys):
     import importlib
 
@@ -206,3 +206,43 @@ def test_agent_regimes_quick(tmp_path):
     stiff = points["delamination"]
     assert (stiff["eq14"]["theta_deg"][-1] - 2.0 < stiff["cohesive_fe"]["theta_deg"][-1]
             < stiff["eq14"]["theta_deg"][-1] - 0.5)
+
+
+def test_agent_regime_map_quick(tmp_path):
+    # ~8 s. 3 generations (8 cells, V = 0.28 r_i^3): no gel-glass bond has broken under either gel,
+    # and eq. (14) is pinned there too (its onset is V* = 0.48 on the 2 % gel), so both points are
+    # cavitation in both models.
+    import json
+
+    from studies import agent_regime_map as study
+
+    result = _run(study, tmp_path)
+    for name in ("agent_regime_map.png", "agent_regime_map.csv"):
+        assert (tmp_path / name).stat().st_size > 0
+    with open(tmp_path / "agent_regime_map.json") as fh:
+        assert json.load(fh) == json.loads(json.dumps(result))
+    rows = result["rows"]
+    assert [r["cells"] for r in rows] == [8, 8]
+    assert [r["regime"] for r in rows] == [r["regime_eq14"] for r in rows] == ["cavitation"] * 2
+    assert rows[0]["M"] < 0.02 < 7.0 < rows[1]["M"]
+    assert rows[0]["H"] == pytest.approx(0.135, rel=1e-12) and result["agree"] == 2
+
+
+@pytest.mark.parametrize("M, H, expected", [(7.756, 1.35, "friction-limited"),
+                                            (7.756, 0.0135, "delamination"),
+                                            (1.194, 0.135, "friction-limited"),
+                                            (0.0155, 1.35, "cavitation")])
+def test_agent_regime_rule_from_kinematics_matches_eq_14(M, H, expected):
+    # The agents' rule reads the friction fraction from the path alone, X = H r_b dr_b/d ln V and
+    # phi = X / (1 + X); on eq. (14)'s own path that is 1 - 1 / (M F r_b), the definition. A wrong
+    # power of r_b or a missing H would put phi off by far more than the fit's 0.03.
+    from continuum.model import growth
+    from continuum.model.energy_function import load_default
+    from studies.agent_regime_map import classify_path
+
+    ode = growth.integrate(H, M, 95.0, ef=load_default(nu=0.25))
+    late = ode.V >= 1.0
+    regime, phi, r_b, slope = classify_path(H, ode.V[late], ode.r_b[late], ode.r_b[-1])
+    assert regime == str(ode.regime[-1]) == expected
+    assert phi == pytest.approx(float(ode.friction_fraction[-1]), abs=0.03)
+    assert r_b == pytest.approx(float(ode.r_b[-1]), rel=0.01)
