@@ -295,19 +295,25 @@ class CohesiveBlister(Blister):
         self.newton_failures = 0
         self.newton_iterations = 0
 
-    #: Relative volume tolerance of the cohesive Newton solves (Blister.newton's vtol, 1e-10 for the
-    #: f table). A volume error of 1e-8 V leaves an error of 1e-8 in the pressure's work, far below
-    #: the energy balance's 1e-3; the strict 1e-10 cost a further iteration where the volume, which
-    #: depends on kappa through chi, converges more slowly than the energy. Measured (M = 10, H = 0,
-    #: V to 1e3, serial, 2026-12-24): 1225 Newton iterations and 4 failed solves against 1446 and 6,
-    #: r_b within 6.7e-7 of the 1e-10 path at every output, energy balance 2.42e-3 at most as
-    #: before; a looser energy test (etol 1e-6) changed nothing (1446 iterations), (3e-7, 1e-9)
-    #: moved r_b(1e3) by 3.4e-3.
+    #: Relative volume tolerances of the cohesive Newton solves without and with basal friction
+    #: (Blister.newton's vtol, 1e-10 for the f table). Without friction a volume error of 1e-8 V
+    #: leaves an error of 1e-8 in the pressure's work, far below the energy balance's 1e-3, and the
+    #: strict 1e-10 cost a further iteration where the volume, which depends on kappa through chi,
+    #: converges more slowly than the energy. Measured (M = 10, H = 0, V to 1e3, serial,
+    #: 2026-12-24): 1225 Newton iterations and 4 failed solves against 1446 and 6, r_b within 6.7e-7
+    #: of the 1e-10 path at every output, energy balance 2.42e-3 at most as before; a looser energy
+    #: test (etol 1e-6) changed nothing (1446 iterations), (3e-7, 1e-9) moved r_b(1e3) by 3.4e-3.
+    #: Under friction 1e-8 made paths worse: of the regime diagram's default paths M = 10, H = 5.6
+    #: stopped at V = 355.4 (a front jump) and M = 10, H = 0.32 at 321.7 (no equilibrium), both
+    #: complete at 1e-10, and M = 100, H = 1e3 to V = 1e3 took 122 failed solves against 22 (why
+    #: is not separated by a run). So friction keeps 1e-10.
     volume_tolerance = 1e-8
+    friction_volume_tolerance = 1e-10
 
     def newton(self, V_target, etol=1e-7, vtol=None, max_iterations=12, predicted=None):
         """:meth:`Blister.newton` with the friction of a step to ``V_target`` (H > 0), and (if :attr:`cycle_tolerances` is set) one retry for a solve that
-        cycles near convergence; ``vtol`` None is :attr:`volume_tolerance`.
+        cycles near convergence; ``vtol`` None is :attr:`volume_tolerance` (H = 0) or
+        :attr:`friction_volume_tolerance` (H > 0).
 
         The cavity volume depends on kappa = max(kappa_hist, lambda) through chi, so its gradient
         jumps where a node of the process zone switches between loading and unloading. Newton then
@@ -320,7 +326,8 @@ class CohesiveBlister(Blister):
         from biofilm.errors import ConvergenceError
 
         self._friction_k = self.friction_coefficient(V_target) if self.H > 0.0 else 0.0
-        vtol = self.volume_tolerance if vtol is None else vtol
+        if vtol is None:
+            vtol = self.friction_volume_tolerance if self.H > 0.0 else self.volume_tolerance
         try:
             iterations = self._newton_with_retry(V_target, etol, vtol, max_iterations, predicted)
         except ConvergenceError as exc:
