@@ -15,6 +15,18 @@ def _run(module, tmp_path, *extra):
     return module.main(["--quick", "--out-dir", str(tmp_path), *extra])
 
 
+def _run_with_outputs(module, tmp_path, stem):
+    """The quick run, its figure and CSV written, and its JSON the returned dict."""
+    import json
+
+    result = _run(module, tmp_path)
+    for suffix in (".png", ".csv"):
+        assert (tmp_path / (stem + suffix)).stat().st_size > 0
+    with open(tmp_path / (stem + ".json")) as fh:
+        assert json.load(fh) == json.loads(json.dumps(result))
+    return result
+
+
 @pytest.mark.parametrize("name", ["energy_function", "regime_map", "contact_angle_vs_agarose",
                                   "ode_convergence", "fit_example", "cohesive_vs_energy_model",
                                   "delamination_bifurcation", "agents_vs_continuum",
@@ -180,15 +192,9 @@ def test_agent_regimes_quick(tmp_path):
     # yet compared: on the 0.2 % gel's strong interface (308 mu, level-0 base cells) the FE dome is
     # eq. (14)'s within 0.3 deg (measured 15.63 against 15.43 deg at V = 0.279 r_i^3), under the
     # 2 % gel's weak one (0.62 mu) 0.5-2 deg flatter, as in the agents_vs_continuum quick test.
-    import json
-
     from studies import agent_regimes as study
 
-    result = _run(study, tmp_path)
-    for name in ("agent_regimes.png", "agent_regimes.csv"):
-        assert (tmp_path / name).stat().st_size > 0
-    with open(tmp_path / "agent_regimes.json") as fh:
-        assert json.load(fh) == json.loads(json.dumps(result))
+    result = _run_with_outputs(study, tmp_path, "agent_regimes")
     points = result["points"]
     assert set(points) == set(study.POINTS) and result["seeds"] == [1]
     assert points["cavitation"]["M"] < 0.1 and points["delamination"]["H"] == 0.0
@@ -212,15 +218,9 @@ def test_agent_regime_map_quick(tmp_path):
     # ~8 s. 3 generations (8 cells, V = 0.28 r_i^3): no gel-glass bond has broken under either gel,
     # and eq. (14) is pinned there too (its onset is V* = 0.48 on the 2 % gel), so both points are
     # cavitation in both models.
-    import json
-
     from studies import agent_regime_map as study
 
-    result = _run(study, tmp_path)
-    for name in ("agent_regime_map.png", "agent_regime_map.csv"):
-        assert (tmp_path / name).stat().st_size > 0
-    with open(tmp_path / "agent_regime_map.json") as fh:
-        assert json.load(fh) == json.loads(json.dumps(result))
+    result = _run_with_outputs(study, tmp_path, "agent_regime_map")
     rows = result["rows"]
     assert [r["cells"] for r in rows] == [8, 8]
     assert [r["regime"] for r in rows] == [r["regime_eq14"] for r in rows] == ["cavitation"] * 2
