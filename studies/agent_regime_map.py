@@ -36,16 +36,14 @@ import os
 import numpy as np
 
 from agents.continuum_map import continuum_of
-from agents.params import AgentParams
 from agents.threads import set_threads
 from biofilm.files import write_csv_atomic, write_json_atomic
 from biofilm.sweep import study_results, threads_per_task
 from continuum.model import growth
 from continuum.model.energy_function import load_default
-from continuum.model.parameters import agarose_modulus
 from continuum.model.regimes import CAVITATION, DELAMINATION, FRICTION_LIMITED, PHI_FRICTION
 from studies import option_parser
-from studies.agents_vs_continuum import gel_youngs_modulus
+from studies.agent_regimes import agarose_params as point_params
 
 AGAROSE_PERCENT = (0.2, 0.5, 2.0)
 FRICTION_FACTORS = (0.1, 1.0, 10.0)
@@ -59,11 +57,6 @@ CSV_COLUMNS = ["agarose_percent", "friction_factor", "M", "H", "cells", "V_final
                "seconds"]
 
 
-def point_params(percent, friction_factor):
-    """The :class:`AgentParams` of a grid point: the agarose gel and friction_factor times the
-    default eta."""
-    return AgentParams(gel_E=gel_youngs_modulus(agarose_modulus(percent)),
-                       eta=AgentParams().eta * friction_factor).validate()
 
 
 def classify_path(H, V, r_b, debonded_radius, decades=FIT_DECADES):

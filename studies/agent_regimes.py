@@ -63,11 +63,16 @@ RADIUS_TOLERANCE = 0.20
 THETA_TOLERANCE_DEG = 15.0
 
 
-def point_params(name):
-    """The :class:`agents.params.AgentParams` of a regime point (``POINTS``)."""
-    percent, friction_factor = POINTS[name]
+def agarose_params(percent, friction_factor):
+    """The :class:`agents.params.AgentParams` of a gel of ``percent`` agarose (E = 2 (1 + 1/4) mu of
+    the agarose law) with ``friction_factor`` times the default eta, all else the defaults."""
     return AgentParams(gel_E=gel_youngs_modulus(agarose_modulus(percent)),
                        eta=AgentParams().eta * friction_factor).validate()
+
+
+def point_params(name):
+    """The :class:`agents.params.AgentParams` of a regime point (``POINTS``)."""
+    return agarose_params(*POINTS[name])
 
 
 def colony_task(point):
