@@ -16,7 +16,9 @@ Parts (``--part``, default ``linear,finite``):
   of the load (``disc``: by area inside the disc; ``sites``: p a^2 per unbonded site);
 * ``finite``: the same secant at p = 0.47 mu (where the lattice reaches V = 0.44-0.51 r_i^3), reached
   in four load steps, against the finite-element secant at the lattice's volume, both loadings
-  (``disc`` lumping only);
+  (``disc`` lumping only), and against the finite-element gel with the lattice's own law
+  (``Blister(law="lattice")``, :mod:`continuum.fem.lattice_law`) under the lattice's dead load at
+  each of the four steps' volumes;
 * ``boxes``: the slope against b at r_i / a = 2 and 4;
 * ``debond``: the breakable interface (``GelBlister(interface="cohesive")``, the cubic law of
   continuum/fem/cohesive_law.py) under volume control against ``continuum.fem.cohesive.delaminate``
@@ -75,25 +77,37 @@ VARIANTS = (("disc", "disc", 1.0), ("disc, clamped", "disc", 1000.0), ("sites", 
 
 def lattice_x(ratio, p_over_mu, box, load="disc", steps=1, bond_factor=1.0):
     """V / r_i^3 of the lattice scene at p = p_over_mu mu (reached in ``steps`` equal load steps)."""
+    xs, n = lattice_curve(ratio, p_over_mu, box, load, steps, bond_factor)
+    return xs[-1], n
+
+
+def lattice_curve(ratio, p_over_mu, box, load="disc", steps=1, bond_factor=1.0):
+    """V / r_i^3 of the lattice scene after each of ``steps`` equal load steps to p_over_mu mu."""
     k_bond = bond_factor * bond_stiffness(AgentParams(gel_spacing=R_I / ratio))
     scene = GelBlister(r_i=R_I, spacing=R_I / ratio, E=E, box_width=box, box_height=box, load=load,
                        k_bond=k_bond)
+    xs = []
     for s in range(1, steps + 1):
         state = scene.relax(p_over_mu * MU * s / steps)
         if not state.converged:
             raise RuntimeError(f"lattice not relaxed: ratio {ratio}, box {box}, {state}")
-    return state.V / R_I ** 3, scene.n
+        xs.append(state.V / R_I ** 3)
+    return xs, scene.n
 
 
-def fe_pressure(x, loading):
-    """p / mu of the finite-element blister at V / r_i^3 = x."""
-    problem = Blister(level=2, nu=NU, loading=loading)
+def fe_pressure(x, loading, law="neo-hookean"):
+    """p / mu of the finite-element blister at V / r_i^3 = x (a float or an increasing list)."""
+    problem = Blister(level=2, nu=NU, loading=loading, law=law)
     # steps of at most 10 % in V beyond 0.1 (with the default 2x steps the dead load inverts an
     # element near the crack tip on the way to x = 0.6)
-    state, _ = problem.solve_to(min(x, 0.1))
-    state, _ = problem.solve_to(x, max_step_ratio=1.1)
+    pressures = []
+    for target in np.atleast_1d(x):
+        if problem.V < 0.1:
+            problem.solve_to(min(target, 0.1))
+        state, _ = problem.solve_to(target, max_step_ratio=1.1)
+        pressures.append(state.p)
     problem.destroy()
-    return state.p
+    return pressures if np.ndim(x) else pressures[0]
 
 
 def part_linear(ratios):
@@ -114,20 +128,30 @@ def part_linear(ratios):
                   flush=True)
 
 
+FINITE_STEPS = 4
+
+
 def part_finite(ratios):
-    print(f"\nFinite strain: p = {P_FINITE} mu\n")
-    print("| r_i / a | load | x = V / r_i^3 (b -> inf) | lattice secant | FE follower secant at x "
-          "| lattice / FE - 1 | FE dead secant at x | lattice / FE dead - 1 | wall s |")
-    print("|---:|---|---:|---:|---:|---:|---:|---:|---:|")
+    print(f"\nFinite strain: p = {P_FINITE} mu in {FINITE_STEPS} load steps\n")
+    print("| r_i / a | bond | x = V / r_i^3 (b -> inf) | lattice secant | FE follower secant at x "
+          "| lattice / FE - 1 | FE dead secant at x | lattice / FE dead - 1 "
+          "| FE lattice law, dead | lattice / FE lattice law - 1 | largest of that over the steps "
+          "| wall s |")
+    print("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    pressures = P_FINITE * np.arange(1, FINITE_STEPS + 1) / FINITE_STEPS
     for ratio in ratios:
         for label, load, bond in VARIANTS[:2]:
             t = time.perf_counter()
-            x = box_extrapolate([lattice_x(ratio, P_FINITE, b, load, steps=4, bond_factor=bond)[0]
-                                 for b in BOXES])
+            curves = [lattice_curve(ratio, P_FINITE, b, load, FINITE_STEPS, bond)[0] for b in BOXES]
+            xs = [box_extrapolate(pair) for pair in zip(*curves)]
+            x = xs[-1]
             secant = P_FINITE / x
             follower, dead = (fe_pressure(x, loading) / x for loading in ("follower", "dead"))
+            law = np.array(fe_pressure(xs, "dead", law="lattice")) / np.array(xs)
+            errors = pressures / np.array(xs) / law - 1.0
             print(f"| {ratio:g} | {label} | {x:.4f} | {secant:.4f} | {follower:.4f} | "
                   f"{secant / follower - 1:+.2%} | {dead:.4f} | {secant / dead - 1:+.2%} | "
+                  f"{law[-1]:.4f} | {errors[-1]:+.2%} | {errors[np.argmax(np.abs(errors))]:+.2%} | "
                   f"{time.perf_counter() - t:.0f} |", flush=True)
 
 

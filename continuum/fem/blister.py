@@ -30,7 +30,9 @@ from petsc4py import PETSc
 from biofilm import validate
 from biofilm.errors import ConvergenceError
 from continuum.fem import _dolfinx as dfx
-from continuum.fem.materials import displacement_gradient, lame_lambda, neo_hookean_mixed
+from continuum.fem.lattice_law import LATTICE_NU, lattice_energy
+from continuum.fem.materials import (displacement_gradient, invariants, lame_lambda,
+                                     neo_hookean_mixed)
 from continuum.fem.mesh import load
 from continuum.fem.solvers import direct_solver
 from meshes.blister import blister_msh, AXIS, BONDED, DELAMINATED
@@ -101,6 +103,10 @@ class Blister:
         (:func:`cavity_volume`). "dead": P is a vertical force per reference area of the face and V
         its work conjugate, the linear volume int 2 pi R u_z dR (the load of the particle gel's
         blister, :mod:`agents.blister`); the two agree as x -> 0.
+    law : {"neo-hookean", "lattice"}
+        The gel's stored energy: the neo-Hookean solid (default) or the Cauchy–Born law of the
+        agents' spring lattice (:mod:`continuum.fem.lattice_law`, nu = 1/4 only), in units of the
+        lattice's shear modulus.
     """
 
     max_newton_iterations = 12  # per volume step in solve_to, before a cutback
@@ -108,8 +114,11 @@ class Blister:
     def __init__(self, level=DEFAULT_LEVEL, R_out=DEFAULT_R_OUT, nu=0.5, degree=2,
                  quadrature_degree=4, cells_per_quarter=CELLS_PER_QUARTER, geometry_order=2,
                  pressure="continuous", comm=MPI.COMM_WORLD, xi_cells=None, bubble=False,
-                 factorization="lu", loading="follower"):
+                 factorization="lu", loading="follower", law="neo-hookean"):
         self.xi_cells = xi_cells
+        self.law_name = validate.choice("law", law, ("neo-hookean", "lattice"))
+        if law == "lattice" and nu != LATTICE_NU:
+            raise ValueError(f"the lattice law has nu = {LATTICE_NU:g}; got nu = {nu!r}")
         self.loading = validate.choice("loading", loading, ("follower", "dead"))
         self.nu = check_nu(nu)
         self.level = validate.integer("level", level, minimum=0)
@@ -132,17 +141,26 @@ class Blister:
         inv_lambda = 0.0 if self.nu == 0.5 else 1.0 / lame_lambda(1.0, self.nu)
 
         H = displacement_gradient(u, R)
-        psi = neo_hookean_mixed(H, q, mu=1.0, inv_lambda=inv_lambda)
+        guard = None
+        if self.law_name == "lattice":
+            # the pressure field is not a multiplier of this law: q^2 / 2 pins it at q = 0
+            psi = lattice_energy(H, mu=1.0) - 0.5 * q**2
+            # springs stay finite through an inverted element; ln J does not, and the energy's
+            # finiteness is what newton() checks for inversion (1e-300 ln J adds nothing else)
+            guard = 1e-300 * invariants(H)[1]
+        else:
+            psi = neo_hookean_mixed(H, q, mu=1.0, inv_lambda=inv_lambda)
         dx = ufl.dx(metadata={"quadrature_degree": quadrature_degree})
         ds = ufl.Measure("ds", domain=mesh, subdomain_data=self.facets,
                          metadata={"quadrature_degree": quadrature_degree})
         Pi = psi * 2 * math.pi * R * dx
+        energy = Pi if guard is None else Pi + guard * 2 * math.pi * R * dx
         interface, volume = self._boundary_forms(u, R, ds)
         lagrangian = Pi - self.P * volume if interface is None else Pi + interface - self.P * volume
         dw, w_ = ufl.TrialFunction(self.W), ufl.TestFunction(self.W)
         G = ufl.derivative(lagrangian, self.w, w_)
         self._forms = {
-            "energy": dfx.form(Pi),
+            "energy": dfx.form(energy),
             "volume": dfx.form(volume),
             "G": dfx.form(G),
             "K": dfx.form(ufl.derivative(G, self.w, dw)),
