@@ -57,8 +57,6 @@ CSV_COLUMNS = ["agarose_percent", "friction_factor", "M", "H", "cells", "V_final
                "seconds"]
 
 
-
-
 def classify_path(H, V, r_b, debonded_radius, decades=FIT_DECADES):
     """(regime, phi, r_b, slope) of a path by the rule of continuum.model.regimes from its kinematics
     (module docstring): ``V``, ``r_b`` and ``debonded_radius`` in units of r_i^3 and r_i, in time
