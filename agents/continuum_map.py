@@ -20,7 +20,13 @@ the strength
 
     sigma_max = 2 Gamma / u_c                    (Gamma = sigma_max u_c / 2, the triangle's area)
 
-and the critical opening in units of r_i is u_c / r_i = 3 / (pi M sigma_max / mu). The particle gel's
+and the critical opening in units of r_i is u_c / r_i = 3 / (pi M sigma_max / mu). With the cubic bond
+(``gel_bond_law`` "cubic", :func:`agents.substrate.gel_glass_cubic_bond`) the site carries the
+finite-element interface's own law, Gamma = (9/16) sigma_max u_c, so
+
+    sigma_max = 16 Gamma / (9 u_c)               (u_c / r_i = 8 / (3 pi M sigma_max / mu))
+
+and the cohesive reference runs with the agents' law itself. The particle gel's
 Poisson ratio is that of its lattice, 1/4 (:data:`LATTICE_POISSON_RATIO`).
 
 Units: the agents' um, h, pN make every group dimensionless as it stands: M is Pa um / (pN/um) and
@@ -37,7 +43,7 @@ from dataclasses import asdict, dataclass
 from biofilm import validate
 
 __all__ = ["LATTICE_POISSON_RATIO", "ContinuumParameters", "to_continuum", "from_continuum",
-           "continuum_of", "interface_strength", "bond_opening"]
+           "continuum_of", "interface_strength", "bond_opening", "BOND_OPENING_FACTOR"]
 
 #: Poisson ratio of the particle gel: a central-force simple-cubic lattice with equal edge and face
 #: diagonal springs has lambda = mu, nu = 1/4 (agents.gel; measured by gel.measure_youngs_modulus).
@@ -55,9 +61,11 @@ class ContinuumParameters:
     nu                      Poisson ratio of the gel                                 1
     M                       3 mu r_i / (2 pi Gamma), eq. (14)                        1
     H                       eta g r_i^2 / (4 Gamma), eq. (14)                        1
-    sigma_max_over_mu       interface strength 2 Gamma / u_c over mu                 1
+    sigma_max_over_mu       interface strength over mu: 2 Gamma / u_c (spring),      1
+                            16 Gamma / (9 u_c) (cubic)
     r_i                     initial defect radius, the length unit                   um
     g                       growth rate, the time unit                               1/h
+    bond_law                "spring" or "cubic": the agents' gel-glass bond          -
     ======================= ======================================================== =========
     """
 
@@ -68,25 +76,36 @@ class ContinuumParameters:
     sigma_max_over_mu: float
     r_i: float
     g: float
+    bond_law: str = "spring"
 
     @property
     def critical_opening_over_r_i(self):
-        """u_c / r_i of the agents' linear bond: 2 (Gamma / (mu r_i)) / (sigma_max / mu)."""
-        return 3.0 / (math.pi * self.M * self.sigma_max_over_mu)
+        """u_c / r_i of the agents' bond: (Gamma / (mu r_i)) / (sigma_max / mu) times 2 (spring)
+        or 16 / 9 (cubic)."""
+        return BOND_OPENING_FACTOR[self.bond_law] * 3.0 / (2.0 * math.pi * self.M
+                                                           * self.sigma_max_over_mu)
 
     def to_dict(self):
         """Plain dict of the fields and the critical opening (JSON-serialisable)."""
         return dict(asdict(self), critical_opening_over_r_i=self.critical_opening_over_r_i)
 
 
-def interface_strength(Gamma, u_c):
-    """Peak traction (Pa) of a linear bond storing ``Gamma`` (pN/um) that breaks at ``u_c`` (um)."""
-    return 2.0 * Gamma / u_c
+#: u_c sigma_max / Gamma of each gel-glass bond law: the linear spring's triangle, the cubic law's 16/9.
+BOND_OPENING_FACTOR = {"spring": 2.0, "cubic": 16.0 / 9.0}
 
 
-def bond_opening(Gamma, sigma_max):
-    """Opening u_c (um) at which a linear bond storing ``Gamma`` (pN/um) reaches ``sigma_max`` (Pa)."""
-    return 2.0 * Gamma / sigma_max
+def _check_law(law):
+    return validate.choice("bond_law", law, tuple(BOND_OPENING_FACTOR))
+
+
+def interface_strength(Gamma, u_c, law="spring"):
+    """Peak traction (Pa) of a bond storing ``Gamma`` (pN/um) that breaks at ``u_c`` (um)."""
+    return BOND_OPENING_FACTOR[_check_law(law)] * Gamma / u_c
+
+
+def bond_opening(Gamma, sigma_max, law="spring"):
+    """Opening u_c (um) at which a bond of peak traction ``sigma_max`` (Pa) has stored ``Gamma``."""
+    return BOND_OPENING_FACTOR[_check_law(law)] * Gamma / sigma_max
 
 
 def _check_poisson_ratio(nu):
@@ -94,7 +113,7 @@ def _check_poisson_ratio(nu):
     return validate.in_range("nu", nu, -1.0, 0.5, lo_open=True)
 
 
-def to_continuum(E, nu, Gamma, u_c, eta, g, r_i):
+def to_continuum(E, nu, Gamma, u_c, eta, g, r_i, bond_law="spring"):
     """The continuum parameters of the agents' physical ones (units of :mod:`agents.params`).
 
     Parameters
@@ -113,12 +132,14 @@ def to_continuum(E, nu, Gamma, u_c, eta, g, r_i):
         Volume growth rate (1/h), ``AgentParams.growth_rate``.
     r_i : float
         Initial defect radius (um), ``AgentParams.r_i``.
+    bond_law : {"spring", "cubic"}
+        ``AgentParams.gel_bond_law``.
 
     Returns
     -------
     ContinuumParameters
         mu = E / (2 (1 + nu)), M = 3 mu r_i / (2 pi Gamma), H = eta g r_i^2 / (4 Gamma) (eq. (14)
-        of the Supplementary Notes), sigma_max / mu = 2 Gamma / (u_c mu), and r_i, g.
+        of the Supplementary Notes), sigma_max / mu (:func:`interface_strength`), r_i, g and the law.
     """
     E = validate.positive("E", E)
     nu = _check_poisson_ratio(nu)
@@ -127,17 +148,20 @@ def to_continuum(E, nu, Gamma, u_c, eta, g, r_i):
     eta = validate.non_negative("eta", eta)
     g = validate.positive("g", g)
     r_i = validate.positive("r_i", r_i)
+    bond_law = _check_law(bond_law)
     mu = E / (2.0 * (1.0 + nu))
     return ContinuumParameters(mu=mu, nu=nu, M=3.0 * mu * r_i / (2.0 * math.pi * Gamma),
                                H=eta * g * r_i ** 2 / (4.0 * Gamma),
-                               sigma_max_over_mu=interface_strength(Gamma, u_c) / mu, r_i=r_i, g=g)
+                               sigma_max_over_mu=interface_strength(Gamma, u_c, bond_law) / mu,
+                               r_i=r_i, g=g, bond_law=bond_law)
 
 
 def from_continuum(c):
-    """The inverse of :func:`to_continuum`: a dict with the keys E, nu, Gamma, u_c, eta, g, r_i.
+    """The inverse of :func:`to_continuum`: a dict with the keys E, nu, Gamma, u_c, eta, g, r_i,
+    bond_law.
 
     Gamma = 3 mu r_i / (2 pi M), eta = 4 Gamma H / (g r_i^2), E = 2 (1 + nu) mu and
-    u_c = 2 Gamma / sigma_max with sigma_max = (sigma_max / mu) mu.
+    u_c = :func:`bond_opening` of sigma_max = (sigma_max / mu) mu.
     """
     mu = validate.positive("mu", c.mu)
     nu = _check_poisson_ratio(c.nu)
@@ -147,11 +171,13 @@ def from_continuum(c):
     r_i = validate.positive("r_i", c.r_i)
     g = validate.positive("g", c.g)
     Gamma = 3.0 * mu * r_i / (2.0 * math.pi * M)
-    return {"E": 2.0 * (1.0 + nu) * mu, "nu": nu, "Gamma": Gamma, "u_c": bond_opening(Gamma, strength),
-            "eta": 4.0 * Gamma * H / (g * r_i ** 2), "g": g, "r_i": r_i}
+    law = _check_law(c.bond_law)
+    return {"E": 2.0 * (1.0 + nu) * mu, "nu": nu, "Gamma": Gamma,
+            "u_c": bond_opening(Gamma, strength, law), "eta": 4.0 * Gamma * H / (g * r_i ** 2), "g": g,
+            "r_i": r_i, "bond_law": law}
 
 
 def continuum_of(params):
     """:func:`to_continuum` of an :class:`agents.params.AgentParams` (the particle gel's nu = 1/4)."""
     return to_continuum(params.gel_E, LATTICE_POISSON_RATIO, params.Gamma, params.gel_bond_opening,
-                        params.eta, params.growth_rate, params.r_i)
+                        params.eta, params.growth_rate, params.r_i, params.gel_bond_law)

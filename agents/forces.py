@@ -14,21 +14,29 @@ import numpy as np
 
 from agents.contacts import cell_cell_pair, cell_gel_contact, moment_about_centre
 from agents.neighbours import build_lists
-from agents.substrate import cell_glass_contact, gel_glass_bond, gel_glass_repulsion
+from agents.substrate import (cell_glass_contact, gel_glass_bond, gel_glass_cubic_bond,
+                              gel_glass_repulsion)
 from agents.threads import named_twin, use_threads
 
-__all__ = ["K_DCORE", "K_E0", "K_EC", "K_GAMMA", "K_KBOND", "K_KWALL", "K_R", "K_RGEL", "K_SIGMA0",
+__all__ = ["K_BFORCE", "K_BOPENING", "K_DCORE", "K_E0", "K_EC", "K_GAMMA", "K_KBOND", "K_KWALL", "K_R", "K_RGEL", "K_SIGMA0",
            "K_SIZE", "K_ZWALL", "PairBuffers", "assemble", "assemble_lists_parallel",
            "assemble_lists_serial", "assemble_parallel", "assemble_serial", "assemble_with_lists",
-           "bond_stiffness", "pack", "use_threads"]
+           "bond_stiffness", "bond_peak_force", "pack", "use_threads"]
 
 # Layout of the packed parameter vector passed to the kernels.
-K_R, K_DCORE, K_E0, K_EC, K_RGEL, K_GAMMA, K_SIGMA0, K_KBOND, K_KWALL, K_ZWALL, K_SIZE = range(11)
+(K_R, K_DCORE, K_E0, K_EC, K_RGEL, K_GAMMA, K_SIGMA0, K_KBOND, K_KWALL, K_ZWALL, K_BFORCE, K_BOPENING,
+ K_SIZE) = range(13)
 
 
 def bond_stiffness(params):
     """Stiffness of a gel-glass bond: k_b u_c^2 / 2 = Gamma a^2 (it breaks at the opening u_c)."""
     return 2.0 * params.Gamma * params.gel_spacing ** 2 / params.gel_bond_opening ** 2
+
+
+def bond_peak_force(params):
+    """Peak force of a cubic gel-glass bond (``gel_bond_law`` "cubic"): (9/16) F_max u_c = Gamma a^2
+    (:func:`agents.substrate.gel_glass_cubic_bond`), so F_max = 16 Gamma a^2 / (9 u_c)."""
+    return 16.0 * params.Gamma * params.gel_spacing ** 2 / (9.0 * params.gel_bond_opening)
 
 
 def pack(params, k_spring):
@@ -44,6 +52,9 @@ def pack(params, k_spring):
     kp[K_KBOND] = bond_stiffness(params)
     kp[K_KWALL] = k_spring
     kp[K_ZWALL] = params.gel_bottom_height
+    # a cubic bond is flagged by its peak force (0: the linear spring of stiffness K_KBOND)
+    kp[K_BFORCE] = bond_peak_force(params) if params.gel_bond_law == "cubic" else 0.0
+    kp[K_BOPENING] = params.gel_bond_opening
     return kp
 
 
@@ -59,7 +70,7 @@ def _total(a):
 
 @nb.njit(cache=True, inline="always")
 def _gel_particle_rest(g, fx, fy, fz, gpos, bonded, anchor, gstart, gnbr, gk, grest, k_bond, k_wall,
-                       z_wall):
+                       z_wall, bond_force, bond_opening):
     """Add the springs, the glass bond and the glass repulsion to the force (fx, fy, fz) that the
     cells exert on gel particle g; returns the total and the spring and glass energies."""
     x, y, z = gpos[g, 0], gpos[g, 1], gpos[g, 2]
@@ -78,7 +89,11 @@ def _gel_particle_rest(g, fx, fy, fz, gpos, bonded, anchor, gstart, gnbr, gk, gr
         es += 0.25 * gk[s] * stretch * stretch
     ew = 0.0
     if bonded[g]:
-        bx, by, bz, eb = gel_glass_bond(x, y, z, anchor[g, 0], anchor[g, 1], anchor[g, 2], k_bond)
+        if bond_force > 0.0:
+            bx, by, bz, eb = gel_glass_cubic_bond(x, y, z, anchor[g, 0], anchor[g, 1], anchor[g, 2],
+                                                  bond_force, bond_opening)
+        else:
+            bx, by, bz, eb = gel_glass_bond(x, y, z, anchor[g, 0], anchor[g, 1], anchor[g, 2], k_bond)
         fx += bx
         fy += by
         fz += bz
@@ -239,7 +254,8 @@ def _assemble_lists(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart, gnbr
             fy -= cg_force[r, 1]
             fz -= cg_force[r, 2]
         fx, fy, fz, es, ew = _gel_particle_rest(g, fx, fy, fz, gpos, bonded, anchor, gstart, gnbr,
-                                                gk, grest, k_bond, k_wall, kp[K_ZWALL])
+                                                gk, grest, k_bond, k_wall, kp[K_ZWALL],
+                                                kp[K_BFORCE], kp[K_BOPENING])
         fg[g, 0] = fx
         fg[g, 1] = fy
         fg[g, 2] = fz
@@ -371,7 +387,8 @@ def assemble_lists_serial(cpos, cori, clen, gpos, mobile, bonded, anchor, gstart
         g = mobile[p]
         fx, fy, fz, es, ew = _gel_particle_rest(g, from_cells[p, 0], from_cells[p, 1],
                                                 from_cells[p, 2], gpos, bonded, anchor, gstart, gnbr,
-                                                gk, grest, kp[K_KBOND], kp[K_KWALL], kp[K_ZWALL])
+                                                gk, grest, kp[K_KBOND], kp[K_KWALL], kp[K_ZWALL],
+                                                kp[K_BFORCE], kp[K_BOPENING])
         fg[g, 0] = fx
         fg[g, 1] = fy
         fg[g, 2] = fz

@@ -91,6 +91,11 @@ class AgentParams:
                                 breaks; its stiffness k_b from              spacing (a bond as soft as the
                                 k_b u_c^2 / 2 = Gamma                       gel's springs lets the colony
                                 gel_spacing^2                               lift the gel without debonding)
+    -       gel_bond_law        the gel-glass bond: "spring"      -         choice: "spring"; "cubic" is
+                                (linear to u_c) or "cubic"                  the finite-element interface's
+                                (the cohesive law of                        law, stiffer before its peak at
+                                continuum/fem/cohesive_law.py,              u_c / 3 (docs/agents.md)
+                                peak force 16 Gamma a^2 / (9 u_c))
     -       gel_bottom_height   height of the bottom gel layer's  um        choice: R, so that a cell lying
                                 centres above the glass                     on the glass cannot slip under
                                                                             the bonded bottom layer
@@ -142,6 +147,7 @@ class AgentParams:
     Gamma: float = 0.02 * N_PER_M
     r_i: float = 5.0
     gel_bond_opening: float = 1.0
+    gel_bond_law: str = "spring"
     gel_bottom_height: float = 0.8
     gel_drag: float = 50.0
     gel_box_factor: float = 3.0
@@ -173,6 +179,7 @@ class AgentParams:
         if self.length_noise >= 0.25 * self.birth_length:
             raise ValueError(f"length_noise must be < birth_length / 4, got {self.length_noise}")
         validate.choice("integrator", self.integrator, ("rkc", "heun"))
+        validate.choice("gel_bond_law", self.gel_bond_law, ("spring", "cubic"))
         if not isinstance(self.gel, bool):
             raise ValueError(f"gel must be True or False, got {self.gel!r}")
         return self

@@ -126,16 +126,15 @@ class Simulation:
             self._structure_changed = True
 
     def _debond(self, mobile):
-        """Break gel-glass bonds whose elastic energy exceeds Gamma times the particle's area."""
+        """Break gel-glass bonds that have stored Gamma times the particle's area: the opening
+        |u| beyond u_c, where the spring's energy k_b u^2 / 2 passes Gamma a^2 and the cubic bond's
+        force has fallen to zero (agents.substrate)."""
         if self.gel is None or len(mobile) == 0:
             return
         p = self.params
-        from agents.forces import bond_stiffness
-
-        k_bond = bond_stiffness(p)
         u = self.gel.pos[mobile] - self.lattice.anchor[mobile]
-        energy = 0.5 * k_bond * np.einsum("ij,ij->i", u, u)
-        broken = self.gel.bonded[mobile] & (energy > p.Gamma * self.lattice.spacing ** 2)
+        opening_squared = np.einsum("ij,ij->i", u, u)
+        broken = self.gel.bonded[mobile] & (opening_squared > p.gel_bond_opening ** 2)
         self.gel.bonded[mobile[broken]] = False
 
     # ----------------------------------------------------------------- main loop

@@ -24,7 +24,8 @@ import numba as nb
 from agents.contacts import hertz_two_layer_energy, hertz_two_layer_force
 
 __all__ = ["adhesion_width", "line_energy_density", "cell_glass_end_forces",
-           "cell_glass_contact_area", "cell_glass_contact", "gel_glass_bond", "gel_glass_repulsion"]
+           "cell_glass_contact_area", "cell_glass_contact", "gel_glass_bond", "gel_glass_cubic_bond",
+           "gel_glass_repulsion"]
 
 # Overlap (um) below which the adhesive contact width is regularised (see the module docstring).
 ADHESION_REGULARISATION = 3.0e-3
@@ -169,6 +170,30 @@ def gel_glass_bond(x, y, z, ax, ay, az, k_bond):
     uy = y - ay
     uz = z - az
     return -k_bond * ux, -k_bond * uy, -k_bond * uz, 0.5 * k_bond * (ux * ux + uy * uy + uz * uz)
+
+
+@nb.njit(cache=True)
+def gel_glass_cubic_bond(x, y, z, ax, ay, az, peak_force, opening):
+    """The cubic cohesive bond of a gel particle to its anchor: force and energy.
+
+    The law of the finite-element interface (continuum/fem/cohesive_law.py) carried by one site:
+    with s = min(|u| / u_c, 1) of the anchor offset u, the force along -u is
+    F(s) = (27/4) F_max s (1 - s)^2 (F_max = peak_force at s = 1/3) and the energy
+    (27/4) F_max u_c (s^2/2 - 2 s^3/3 + s^4/4), which reaches (9/16) F_max u_c = Gamma a^2 at s = 1,
+    where the force has fallen to zero and the bond breaks (the run removes it). Before that the bond
+    is elastic (it unloads along the same curve): under growth the openings only increase.
+    """
+    ux = x - ax
+    uy = y - ay
+    uz = z - az
+    lam = math.sqrt(ux * ux + uy * uy + uz * uz)
+    s = min(lam / opening, 1.0)
+    c = 6.75 * peak_force
+    energy = c * opening * (0.5 * s * s - 2.0 * s ** 3 / 3.0 + 0.25 * s ** 4)
+    if lam == 0.0 or s >= 1.0:
+        return 0.0, 0.0, 0.0, energy
+    scale = -c * (1.0 - s) ** 2 / opening  # F / lam
+    return scale * ux, scale * uy, scale * uz, energy
 
 
 @nb.njit(cache=True)

@@ -57,9 +57,13 @@ def configure(parser):
     default_strength = interface_strength(d.Gamma, d.gel_bond_opening)
     parser.add_argument("--interface-strength", dest="interface_strength", type=float, default=None,
                         help="peak traction of a gel-glass bond in Pa: the bond opening at break "
-                             "becomes u_c = 2 Gamma / strength (default: u_c = "
+                             "becomes u_c = 2 Gamma / strength (--bond-law spring) or 16 Gamma / "
+                             "(9 strength) (cubic) (default: u_c = "
                              f"{d.gel_bond_opening:g} um, {default_strength:g} Pa with the default "
                              "Gamma)")
+    parser.add_argument("--bond-law", dest="gel_bond_law", choices=("spring", "cubic"), default=None,
+                        help="gel-glass bond: spring (linear to its break at u_c; default) or cubic "
+                             "(the finite-element interface's cohesive law, peak at u_c / 3)")
     parser.add_argument("--no-gel", action="store_true", help="no confining gel")
     parser.add_argument("--out", default=None,
                         help="output directory (default: write nothing); a new run needs it empty "
@@ -109,12 +113,16 @@ def _interface_values(args, values):
     radius = getattr(args, "defect_radius", None)
     if radius is not None:
         values["r_i"] = validate.positive("--defect-radius", radius)
+    law = getattr(args, "gel_bond_law", None)
+    if law is not None:
+        values["gel_bond_law"] = law
     strength = getattr(args, "interface_strength", None)
     if strength is not None:
-        opening = bond_opening(values["Gamma"], validate.positive("--interface-strength", strength))
+        opening = bond_opening(values["Gamma"], validate.positive("--interface-strength", strength),
+                               values["gel_bond_law"])
         if not (math.isfinite(opening) and opening > 0.0):
-            raise ValueError(f"--interface-strength {strength!r} Pa gives a bond opening u_c = 2 Gamma "
-                             f"/ strength = {opening!r} um with Gamma = {values['Gamma']:g} pN/um: "
+            raise ValueError(f"--interface-strength {strength!r} Pa gives a bond opening u_c = "
+                             f"{opening!r} um with Gamma = {values['Gamma']:g} pN/um: "
                              "it must be a positive finite length")
         values["gel_bond_opening"] = opening
 
@@ -134,15 +142,16 @@ def _params(args, base=None):
 
 def continuum_parameters(params):
     """The run's parameters as the continuum model's (:func:`agents.continuum_map.continuum_of`):
-    M, H, mu (Pa), nu, sigma_max / mu and u_c / r_i. The gel's groups are None without a gel, and
+    M, H, mu (Pa), nu, sigma_max / mu, u_c / r_i and the bond law. The gel's groups are None without a gel, and
     all are None when Gamma or r_i is 0 (eq. (14) divides by Gamma; r_i is its length unit)."""
     keys = ("M", "H", "mu_Pa", "nu", "sigma_max_over_mu", "critical_opening_over_r_i")
     if params.Gamma <= 0.0 or params.r_i <= 0.0:
-        return dict.fromkeys(keys)
+        return dict(dict.fromkeys(keys), bond_law=params.gel_bond_law)
     c = continuum_of(params)
     out = dict(zip(keys, (c.M, c.H, c.mu, c.nu, c.sigma_max_over_mu, c.critical_opening_over_r_i)))
     if not params.gel:
         out.update(dict.fromkeys(k for k in keys if k != "H"))
+    out["bond_law"] = params.gel_bond_law
     return out
 
 
@@ -164,11 +173,14 @@ def _refuse_conflicts(args, sim, params):
     run = sim.params
     typed = {"Gamma": (args.toughness, run.Gamma / N_PER_M), "r_i": (args.defect_radius, run.r_i),
              "gel_bond_opening": (args.interface_strength,
-                                  interface_strength(run.Gamma, run.gel_bond_opening))}
+                                  interface_strength(run.Gamma, run.gel_bond_opening,
+                                                     run.gel_bond_law))}
     for name, flag in INTERFACE:
         value, was = typed[name]
         if value is not None and getattr(params, name) != getattr(run, name):
             clash.append(f"{flag} {value:g} (run: {was:g})")
+    if getattr(args, "gel_bond_law", None) is not None and args.gel_bond_law != run.gel_bond_law:
+        clash.append(f"--bond-law {args.gel_bond_law} (run: {run.gel_bond_law})")
     if args.no_gel and sim.params.gel:
         clash.append("--no-gel (run: with gel)")
     if clash:

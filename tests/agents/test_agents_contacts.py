@@ -214,9 +214,12 @@ def test_cell_lists_give_the_same_forces_as_all_pairs():
             np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-9)
 
 
-def test_assembled_forces_are_the_gradient_of_the_total_energy():
+@pytest.mark.parametrize("params", [P, AgentParams(gel_bond_law="cubic", gel_bond_opening=0.6)],
+                         ids=["spring bond", "cubic bond"])
+def test_assembled_forces_are_the_gradient_of_the_total_energy(params):
+    # the bonds sit 0.2 um (rms per axis) from their anchors: the cubic one on both sides of its peak
     rng = np.random.default_rng(8)
-    kp = pack(P, 1000.0)
+    kp = pack(params, 1000.0)
     scene = list(random_gel_scene(rng, n_cells=30, n_gel=40))
     fc, mc, fg, area, en = _assemble(scene, True, kp)
     h = 1e-6

@@ -59,10 +59,13 @@ def _log_uniform(lo, hi):
 PHYSICAL = st.fixed_dictionaries({
     "E": _log_uniform(1.0, 1e7), "nu": st.floats(-0.99, 0.5), "Gamma": _log_uniform(1.0, 1e7),
     "u_c": _log_uniform(1e-3, 1e2), "eta": st.one_of(st.just(0.0), _log_uniform(1e-2, 1e6)),
-    "g": _log_uniform(1e-3, 10.0), "r_i": _log_uniform(0.1, 1e3)})
+    "g": _log_uniform(1e-3, 10.0), "r_i": _log_uniform(0.1, 1e3),
+    "bond_law": st.sampled_from(["spring", "cubic"])})
 
 
 def _close(a, b):
+    if isinstance(b, str):
+        return a == b
     return a == pytest.approx(b, rel=1e-12, abs=0.0)
 
 
@@ -79,7 +82,7 @@ CONTINUUM = st.builds(ContinuumParameters, mu=_log_uniform(1.0, 1e7), nu=st.floa
                       M=_log_uniform(1e-3, 1e3),
                       H=st.one_of(st.just(0.0), _log_uniform(1e-4, 1e3)),
                       sigma_max_over_mu=_log_uniform(1e-2, 1e3), r_i=_log_uniform(0.1, 1e3),
-                      g=_log_uniform(1e-3, 10.0))
+                      g=_log_uniform(1e-3, 10.0), bond_law=st.sampled_from(["spring", "cubic"]))
 
 
 @settings(max_examples=300, deadline=None, derandomize=True, database=None)
@@ -98,3 +101,13 @@ def test_inputs_outside_their_domain_are_refused(name, value):
     physical[name] = value
     with pytest.raises(ValueError, match=name):
         to_continuum(**physical)
+
+
+@pytest.mark.parametrize("law, factor", [("spring", 2.0), ("cubic", 16.0 / 9.0)])
+def test_strength_and_critical_opening_are_those_of_the_bond_law(law, factor):
+    # the spring stores the triangle sigma u_c / 2, the cubic law (9/16) sigma u_c: Gamma either way
+    c = to_continuum(3750.0, 0.25, 2e4, 1.5, 720.0, 0.6, 5.0, bond_law=law)
+    assert c.sigma_max_over_mu * c.mu == pytest.approx(factor * 2e4 / 1.5, rel=1e-14)
+    assert c.critical_opening_over_r_i == pytest.approx(1.5 / 5.0, rel=1e-14)
+    with pytest.raises(ValueError, match="bond_law"):
+        to_continuum(3750.0, 0.25, 2e4, 1.5, 720.0, 0.6, 5.0, bond_law="linear")

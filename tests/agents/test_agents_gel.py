@@ -74,6 +74,40 @@ def test_gel_glass_bond_breaks_at_its_opening_and_stores_gamma_a2():
     assert sim.observe()["debonded_radius_um"] >= np.hypot(*sim.lattice.anchor[b, :2]) - 1e-9
 
 
+def test_cubic_bond_is_the_cohesive_law_stores_gamma_a2_and_breaks_at_its_opening():
+    # the finite-element interface's law on one site: force = -grad energy, peak F_max at u_c / 3,
+    # Gamma a^2 stored at u_c where the force vanishes, and the run breaks it there
+    from agents.forces import bond_peak_force
+    from agents.simulation import Simulation
+    from agents.substrate import gel_glass_cubic_bond
+
+    p = AgentParams(gel_bond_law="cubic", gel_bond_opening=3.0)
+    F_max, u_c = bond_peak_force(p), p.gel_bond_opening
+    anchor = np.array([1.0, -2.0, 0.8])
+    direction = np.array([0.3, -0.4, 0.866])
+    direction /= np.linalg.norm(direction)
+    for s in (0.1, 1.0 / 3.0, 0.6, 0.95):
+        x = anchor + s * u_c * direction
+        fx, fy, fz, energy = gel_glass_cubic_bond(*x, *anchor, F_max, u_c)
+        h = 1e-6
+        grad = [(gel_glass_cubic_bond(*(x + h * e), *anchor, F_max, u_c)[3]
+                 - gel_glass_cubic_bond(*(x - h * e), *anchor, F_max, u_c)[3]) / (2 * h)
+                for e in np.eye(3)]
+        assert np.allclose([fx, fy, fz], -np.array(grad), rtol=1e-6, atol=1e-6 * F_max)
+        if s == 1.0 / 3.0:
+            assert np.linalg.norm([fx, fy, fz]) == pytest.approx(F_max, rel=1e-12)
+    _, _, _, stored = gel_glass_cubic_bond(*(anchor + u_c * direction), *anchor, F_max, u_c)
+    assert stored == pytest.approx(p.Gamma * p.gel_spacing ** 2, rel=1e-12)
+    assert gel_glass_cubic_bond(*(anchor + 1.5 * u_c * direction), *anchor, F_max, u_c)[:3] == (0, 0, 0)
+
+    sim = Simulation(p, generations=3, seed=0)
+    a, b = np.flatnonzero(sim.gel.bonded)[:2]
+    sim.gel.pos[a] = sim.lattice.anchor[a] + [0.0, 0.0, 0.99 * u_c]
+    sim.gel.pos[b] = sim.lattice.anchor[b] + [0.0, 0.0, 1.01 * u_c]
+    sim._debond(np.array([a, b], dtype=np.int64))
+    assert sim.gel.bonded[a] and not sim.gel.bonded[b]
+
+
 def test_release_check_finds_exactly_the_particles_near_a_centre_line():
     # near_cells prunes bins by their distance: it must give the brute-force answer, including
     # particles just inside and just outside the distance of the longest cell's ends

@@ -128,6 +128,14 @@ def test_json_reports_the_continuum_parameters_of_the_options():
     assert mapped["H"] == pytest.approx(0.6912, rel=1e-15)
     assert mapped["sigma_max_over_mu"] == pytest.approx(1e4 / 65.0e3, rel=1e-15)
     assert mapped["critical_opening_over_r_i"] == pytest.approx(0.25, rel=1e-14)
+    assert mapped["bond_law"] == "spring"
+    # the cubic bond stores (9/16) sigma u_c: the same strength needs u_c = 16 Gamma / (9 sigma)
+    cubic = json.loads(_cli("--generations", "0", "--gel-stiffness", "162.5e3", "--toughness", "0.01",
+                            "--defect-radius", "8", "--interface-strength", "1e4", "--bond-law",
+                            "cubic", "--no-progress", "--json").stdout)["continuum_parameters"]
+    assert cubic["bond_law"] == "cubic"
+    assert cubic["sigma_max_over_mu"] == pytest.approx(1e4 / 65.0e3, rel=1e-15)
+    assert cubic["critical_opening_over_r_i"] == pytest.approx(16 / 9 / 8, rel=1e-14)
     without_gel = json.loads(_cli("--generations", "0", "--no-gel", "--no-progress", "--json").stdout)
     assert without_gel["continuum_parameters"]["M"] is None
     assert without_gel["continuum_parameters"]["H"] == pytest.approx(0.135, rel=1e-15)
