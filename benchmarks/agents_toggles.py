@@ -33,7 +33,8 @@ def fail(message):
 
 
 def parse_toggles(text, params):
-    """[(field, value)] of 'field=value,...', every field one of AgentParams, values floats or E0."""
+    """[(field, value)] of 'field=value,...', every field one of AgentParams; the values floats or E0,
+    or for a field whose default is a string (gel_bond_law, integrator) the string."""
     toggles = []
     names = {f.name for f in dataclasses.fields(params)}
     for item in filter(None, text.split(",")):
@@ -41,7 +42,10 @@ def parse_toggles(text, params):
         if field not in names or not value:
             fail(f"--toggles: {item!r} is not FIELD=VALUE with an AgentParams field")
         try:
-            number = params.E0 if value == "E0" else float(value)
+            if isinstance(getattr(params, field), str):
+                number = value
+            else:
+                number = params.E0 if value == "E0" else float(value)
             dataclasses.replace(params, **{field: number}).validate()
         except ValueError as exc:
             fail(f"--toggles: {item!r}: {exc}")
@@ -84,7 +88,8 @@ def main(argv=None):
     for field, value in [(None, None)] + toggles:
         params = base if field is None else dataclasses.replace(base, **{field: value})
         at_V, end, V_end, seconds = grow(params, args.generations, args.seed, args.at)
-        label = "none" if field is None else f"{field} = {value:g}"
+        label = ("none" if field is None else f"{field} = {value}" if isinstance(value, str)
+                 else f"{field} = {value:g}")
         print(f"| {label} | {at_V[0]:.2f} | {at_V[1]:.2f} | {at_V[2]:.1f} | {V_end:.1f} | {end[0]:.2f} "
               f"| {end[1]:.2f} | {end[2]:.1f} | {seconds:.0f} |", flush=True)
 
