@@ -13,8 +13,9 @@ r_i^3) on the energy-function table of the gel's own Poisson ratio,
 the same trajectory on the incompressible table is in the JSON as ``continuum_incompressible``, for
 how much the gel's nu moves the reference. The second reference is the cohesive finite-element
 model, :func:`continuum.fem.cohesive.delaminate` with the agents' interface law as mapped
-(``M``, hence Gamma / (mu r_i) = 3 / (2 pi M); the strength ``sigma_max_over_mu`` = 2 Gamma / (u_c mu);
-nu = 1/4; ``H``), from the first compared agent volume to the last, ``FE_PER_DECADE`` output volumes
+(``M``, hence Gamma / (mu r_i) = 3 / (2 pi M); the strength ``sigma_max_over_mu``, 2 Gamma / (u_c mu)
+for the agents' default spring bond and 16 Gamma / (9 u_c mu) for the cubic bond, whose law the
+cohesive model shares; nu = 1/4; ``H``), from the first compared agent volume to the last, ``FE_PER_DECADE`` output volumes
 per decade, its other settings left to ``delaminate`` (recorded under ``defaults``), on one MPI rank;
 its r_b and theta are interpolated in ln V onto the agents' volumes. A path that stops with a
 :class:`biofilm.errors.ConvergenceError` is kept up to the last volume reached, marked ``failed``
