@@ -126,7 +126,7 @@ def test_a_finished_checkpoint_of_before_the_flag_is_recognised(finished, tmp_pa
                                     ["--E0", "4000"], ["--Ec", "1e6"], ["--dt", "0.001"],
                                     ["--freeze-distance", "3"], ["--generations", "2"],
                                     ["--toughness", "0.03"], ["--defect-radius", "6"],
-                                    ["--interface-strength", "1e4"]])
+                                    ["--interface-strength", "1e4"], ["--bond-law", "cubic"]])
 def test_resume_refuses_options_that_differ_from_the_checkpoint(finished, tmp_path, option):
     out = _copy_of(finished, tmp_path)
     before = _files(out)
@@ -140,7 +140,7 @@ def test_resume_accepts_options_equal_to_the_checkpoint_and_checkpoint_cadence(f
     res = _cli("--resume", "--out", str(out), "--seed", "1", "--friction", repr(d.eta),
                "--gel-stiffness", repr(d.gel_E), "--generations", "3", "--checkpoint-every", "7",
                "--checkpoint-seconds", "5", "--toughness", "0.02", "--defect-radius", "5",
-               "--interface-strength", "4e4")
+               "--interface-strength", "4e4", "--bond-law", "spring")
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout)["steps"] == finished[1]["steps"]
     assert json.loads(res.stdout)["continuum_parameters"] == finished[1]["continuum_parameters"]
