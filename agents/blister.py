@@ -87,7 +87,7 @@ import numpy as np
 from agents.forces import bond_stiffness
 from agents.gel import lattice_springs, spring_constant, spring_forces, springs_to_csr
 from agents.params import AgentParams
-from agents.substrate import gel_glass_bond, gel_glass_repulsion
+from agents.substrate import cubic_envelope, gel_glass_bond, gel_glass_repulsion
 from biofilm import validate
 from biofilm.errors import SolverError
 
@@ -152,18 +152,6 @@ def _glass_forces(x, bonded, anchor, k_bond, z_wall, k_wall, out):
 
 
 # -- the breakable interface: the cubic cohesive law of continuum/fem/cohesive_law.py -------------
-
-@nb.njit(cache=True)
-def cubic_envelope(kappa, sigma_max, delta_c):
-    """(phi, S, dS/dkappa) of the cubic envelope t(k) = (27/4) sigma_max s (1 - s)^2, s = k / delta_c:
-    the energy per area phi = (27/4) sigma_max delta_c (s^2/2 - 2 s^3/3 + s^4/4) (Gamma at s = 1),
-    the secant stiffness S = t / k = (27/4) (sigma_max / delta_c) (1 - s)^2 and its slope; beyond
-    delta_c the interface is broken (phi = Gamma, S = 0). Source: continuum/fem/cohesive_law.py."""
-    s = min(kappa / delta_c, 1.0)
-    c = 6.75 * sigma_max
-    phi = c * delta_c * (0.5 * s * s - 2.0 * s ** 3 / 3.0 + 0.25 * s ** 4)
-    return phi, c / delta_c * (1.0 - s) ** 2, -2.0 * c / (delta_c * delta_c) * (1.0 - s)
-
 
 @nb.njit(cache=True)
 def cohesive_site(u_n, u_t, kappa_hist, sigma_max, delta_c, beta):

@@ -18,8 +18,8 @@ from agents.substrate import (cell_glass_contact, gel_glass_bond, gel_glass_cubi
                               gel_glass_repulsion)
 from agents.threads import named_twin, use_threads
 
-__all__ = ["K_BFORCE", "K_BOPENING", "K_DCORE", "K_E0", "K_EC", "K_GAMMA", "K_KBOND", "K_KWALL", "K_R", "K_RGEL", "K_SIGMA0",
-           "K_SIZE", "K_ZWALL", "PairBuffers", "assemble", "assemble_lists_parallel",
+__all__ = ["K_BFORCE", "K_BOPENING", "K_DCORE", "K_E0", "K_EC", "K_GAMMA", "K_KBOND", "K_KWALL", "K_R",
+           "K_RGEL", "K_SIGMA0", "K_SIZE", "K_ZWALL", "PairBuffers", "assemble", "assemble_lists_parallel",
            "assemble_lists_serial", "assemble_parallel", "assemble_serial", "assemble_with_lists",
            "bond_stiffness", "bond_peak_force", "pack", "use_threads"]
 

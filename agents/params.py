@@ -14,10 +14,12 @@ from dataclasses import asdict, dataclass, fields
 
 from biofilm import validate
 
-__all__ = ["AgentParams"]
+__all__ = ["AgentParams", "GEL_BOND_LAWS"]
 
 # 1 N/m = 1e12 pN / 1e6 um; 1 Pa s/m = (pN/um^2)(h/3600)/(1e6 um).
 N_PER_M = 1.0e6
+#: the gel-glass bond laws (AgentParams.gel_bond_law): the linear spring and the cubic cohesive law
+GEL_BOND_LAWS = ("spring", "cubic")
 PA_S_PER_M = 1.0 / 3.6e9
 
 
@@ -179,7 +181,7 @@ class AgentParams:
         if self.length_noise >= 0.25 * self.birth_length:
             raise ValueError(f"length_noise must be < birth_length / 4, got {self.length_noise}")
         validate.choice("integrator", self.integrator, ("rkc", "heun"))
-        validate.choice("gel_bond_law", self.gel_bond_law, ("spring", "cubic"))
+        validate.choice("gel_bond_law", self.gel_bond_law, GEL_BOND_LAWS)
         if not isinstance(self.gel, bool):
             raise ValueError(f"gel must be True or False, got {self.gel!r}")
         return self

@@ -24,8 +24,8 @@ import numba as nb
 from agents.contacts import hertz_two_layer_energy, hertz_two_layer_force
 
 __all__ = ["adhesion_width", "line_energy_density", "cell_glass_end_forces",
-           "cell_glass_contact_area", "cell_glass_contact", "gel_glass_bond", "gel_glass_cubic_bond",
-           "gel_glass_repulsion"]
+           "cell_glass_contact_area", "cell_glass_contact", "gel_glass_bond", "cubic_envelope",
+           "gel_glass_cubic_bond", "gel_glass_repulsion"]
 
 # Overlap (um) below which the adhesive contact width is regularised (see the module docstring).
 ADHESION_REGULARISATION = 3.0e-3
@@ -173,27 +173,31 @@ def gel_glass_bond(x, y, z, ax, ay, az, k_bond):
 
 
 @nb.njit(cache=True)
+def cubic_envelope(kappa, sigma_max, delta_c):
+    """(phi, S, dS/dkappa) of the cubic envelope t(k) = (27/4) sigma_max s (1 - s)^2, s = k / delta_c:
+    the energy per area phi = (27/4) sigma_max delta_c (s^2/2 - 2 s^3/3 + s^4/4) (Gamma at s = 1),
+    the secant stiffness S = t / k = (27/4) (sigma_max / delta_c) (1 - s)^2 and its slope; beyond
+    delta_c the interface is broken (phi = Gamma, S = 0). Source: continuum/fem/cohesive_law.py."""
+    s = min(kappa / delta_c, 1.0)
+    c = 6.75 * sigma_max
+    phi = c * delta_c * (0.5 * s * s - 2.0 * s ** 3 / 3.0 + 0.25 * s ** 4)
+    return phi, c * (1.0 - s) ** 2 / delta_c, -2.0 * c / (delta_c * delta_c) * (1.0 - s)
+
+
+@nb.njit(cache=True)
 def gel_glass_cubic_bond(x, y, z, ax, ay, az, peak_force, opening):
     """The cubic cohesive bond of a gel particle to its anchor: force and energy.
 
-    The law of the finite-element interface (continuum/fem/cohesive_law.py) carried by one site:
-    with s = min(|u| / u_c, 1) of the anchor offset u, the force along -u is
-    F(s) = (27/4) F_max s (1 - s)^2 (F_max = peak_force at s = 1/3) and the energy
-    (27/4) F_max u_c (s^2/2 - 2 s^3/3 + s^4/4), which reaches (9/16) F_max u_c = Gamma a^2 at s = 1,
-    where the force has fallen to zero and the bond breaks (the run removes it). Before that the bond
-    is elastic (it unloads along the same curve): under growth the openings only increase.
+    :func:`cubic_envelope` carried by one site on the anchor offset u, with the peak force F_max in
+    place of the strength: the force -S(|u|) u rises to F_max at |u| = u_c / 3 and falls to zero at
+    u_c, where the energy reaches (9/16) F_max u_c = Gamma a^2 and the run breaks the bond. Before
+    that it is elastic (it unloads along the same curve): under growth the openings only increase.
     """
     ux = x - ax
     uy = y - ay
     uz = z - az
-    lam = math.sqrt(ux * ux + uy * uy + uz * uz)
-    s = min(lam / opening, 1.0)
-    c = 6.75 * peak_force
-    energy = c * opening * (0.5 * s * s - 2.0 * s ** 3 / 3.0 + 0.25 * s ** 4)
-    if lam == 0.0 or s >= 1.0:
-        return 0.0, 0.0, 0.0, energy
-    scale = -c * (1.0 - s) ** 2 / opening  # F / lam
-    return scale * ux, scale * uy, scale * uz, energy
+    energy, S, _ = cubic_envelope(math.sqrt(ux * ux + uy * uy + uz * uz), peak_force, opening)
+    return -S * ux, -S * uy, -S * uz, energy
 
 
 @nb.njit(cache=True)

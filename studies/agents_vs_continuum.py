@@ -15,8 +15,8 @@ how much the gel's nu moves the reference. The second reference is the cohesive 
 model, :func:`continuum.fem.cohesive.delaminate` with the agents' interface law as mapped
 (``M``, hence Gamma / (mu r_i) = 3 / (2 pi M); the strength ``sigma_max_over_mu``, 2 Gamma / (u_c mu)
 for the agents' default spring bond and 16 Gamma / (9 u_c mu) for the cubic bond, whose law the
-cohesive model shares; nu = 1/4; ``H``), from the first compared agent volume to the last, ``FE_PER_DECADE`` output volumes
-per decade, its other settings left to ``delaminate`` (recorded under ``defaults``), on one MPI rank;
+cohesive model shares; nu = 1/4; ``H``), from the first compared agent volume to the last,
+``FE_PER_DECADE`` output volumes per decade, its other settings left to ``delaminate`` (recorded under ``defaults``), on one MPI rank;
 its r_b and theta are interpolated in ln V onto the agents' volumes. A path that stops with a
 :class:`biofilm.errors.ConvergenceError` is kept up to the last volume reached, marked ``failed``
 with the error's text. The soft gel is 0.5 % agarose and the stiff one 2 % (mu from the agarose

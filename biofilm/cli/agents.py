@@ -20,7 +20,7 @@ import sys
 from biofilm import validate
 
 from agents.continuum_map import bond_opening, continuum_of, interface_strength
-from agents.params import N_PER_M, AgentParams
+from agents.params import GEL_BOND_LAWS, N_PER_M, AgentParams
 from agents.threads import set_threads
 
 DEFAULT_GENERATIONS = 10
@@ -61,7 +61,7 @@ def configure(parser):
                              "(9 strength) (cubic) (default: u_c = "
                              f"{d.gel_bond_opening:g} um, {default_strength:g} Pa with the default "
                              "Gamma)")
-    parser.add_argument("--bond-law", dest="gel_bond_law", choices=("spring", "cubic"), default=None,
+    parser.add_argument("--bond-law", dest="gel_bond_law", choices=GEL_BOND_LAWS, default=None,
                         help="gel-glass bond: spring (linear to its break at u_c; default) or cubic "
                              "(the finite-element interface's cohesive law, peak at u_c / 3)")
     parser.add_argument("--no-gel", action="store_true", help="no confining gel")

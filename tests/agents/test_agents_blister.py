@@ -171,7 +171,8 @@ def test_cohesive_site_stores_then_dissipates_gamma_and_its_traction_is_the_ener
 
 
 def test_cohesive_site_is_irreversible_and_unloads_along_the_secant():
-    from agents.blister import cohesive_site, cubic_envelope
+    from agents.blister import cohesive_site
+    from agents.substrate import cubic_envelope
 
     peak = 0.6 * DELTA_C
     psi_peak, d_peak, kappa = cohesive_site(peak, 0.0, 0.0, SIGMA, DELTA_C, 1.0)[:3]
