@@ -57,4 +57,4 @@ print-deb-packages:
 	@echo $(DEB_PACKAGES)
 
 clean:
-	rm -rf $(VENV) .pytest_cache build *.egg-info
+	rm -rf $(VENV) .pytest_cache build *.egg-info biofilm/__pycache__/numba-*

@@ -19,6 +19,10 @@ particle gel inflated by a pressure over the defect); the command line is ``biof
 (:mod:`biofilm.cli.agents`).
 """
 
+from biofilm import kernel_cache
+
+kernel_cache.configure()     # before any kernel is compiled: the cache is keyed by the kernels' sources
+
 from agents.params import AgentParams
 
 __all__ = ["AgentParams"]

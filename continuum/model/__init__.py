@@ -9,6 +9,10 @@ map over (M, H)), :mod:`~continuum.model.parameters` (SI units -> M, H),
 regime_map. The names below are re-exported; everything else is reached through its module.
 """
 
+from biofilm import kernel_cache
+
+kernel_cache.configure()     # before any kernel is compiled: the cache is keyed by the kernels' sources
+
 from continuum.model import agarose, energy_function, fit, growth, parameters, regime_map, regimes
 from continuum.model.energy_function import EnergyFunction, load_default
 from continuum.model.fit import Dataset, FitResult, make_dataset, read_csv
