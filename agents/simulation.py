@@ -20,6 +20,7 @@ import math
 import os
 import sys
 import time
+import warnings
 
 import numba
 import numpy as np
@@ -33,6 +34,8 @@ from agents.integrate import ChebyshevStepper, HeunStepper
 from agents.observables import measure
 from agents.params import AgentParams
 from agents.state import Cells, Clock, Gel
+from biofilm import kernel_cache
+from biofilm.validate import RangeWarning
 
 __all__ = ["Simulation"]
 
@@ -309,7 +312,8 @@ class Simulation:
                 "threads": numba.get_num_threads(),
                 "vertical_fraction": final["vertical_fraction"],
                 "debonded_radius_um": final["debonded_radius_um"],
-                "volume_um3": final["volume_um3"], "seed": self.seed, "out": self.out}
+                "volume_um3": final["volume_um3"], "seed": self.seed, "out": self.out,
+                "kernel_sources": kernel_sources()}
 
     # ----------------------------------------------------------------- files
     def _maybe_snapshot(self):
@@ -350,6 +354,7 @@ class Simulation:
                           "rejected": self.clock.rejected, "next_output": self.clock.next_output,
                           "series": self.clock.series},
                 "seconds": self.seconds, "snap_generation": self._snap_generation,
+                "kernel_sources": kernel_sources(),
                 "rkc": {"rho": self.stepper.rho, "since_rho": self.stepper.since_rho,
                         "structure_changed": self._structure_changed}}
         if self.lattice is not None:
@@ -363,12 +368,19 @@ class Simulation:
 
         ``generations`` may extend the run (:meth:`extend_to`); ``checkpoint_every`` and
         ``checkpoint_seconds`` replace the checkpoint's (they change no result). A missing
-        checkpoint, or a damaged one, raises ``ValueError`` naming it.
+        checkpoint, or a damaged one, raises ``ValueError`` naming it. A checkpoint written by other
+        agent sources (:func:`kernel_sources` differs) warns (RangeWarning): the run would go on with
+        another version's physics.
         """
         path = os.path.join(out, io.CHECKPOINT)
         if not os.path.exists(path):
             raise ValueError(f"no checkpoint to resume in {out}")
         arrays, meta = io.load_checkpoint(path)
+        written_by = meta.get("kernel_sources")
+        if written_by != kernel_sources():
+            warnings.warn(f"{path} was written by other agent sources (key {written_by or 'not recorded'}, "
+                          f"these are {kernel_sources()}): the resumed run continues another version's "
+                          "physics", RangeWarning, stacklevel=2)
         try:
             sim = cls._from_checkpoint(arrays, meta, out, progress)
         except (KeyError, TypeError, ValueError, IndexError) as exc:
@@ -428,6 +440,15 @@ class Simulation:
         sim.seconds = meta["seconds"]
         sim._snap_generation = meta["snap_generation"]
         return sim
+
+
+def kernel_sources():
+    """Hash of the agent model's sources (:func:`biofilm.kernel_cache.source_key` of ``agents/``).
+
+    Recorded in each checkpoint and run summary, so a run can be traced to the code that made it and
+    a resume by other code is noticed.
+    """
+    return kernel_cache.source_key([os.path.dirname(os.path.abspath(__file__))])
 
 
 def check_generations(generations):

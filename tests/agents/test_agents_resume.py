@@ -275,3 +275,25 @@ def test_checkpoint_options_are_bounded(tmp_path, bad):
     out = tmp_path / "out"
     _one_error_line(_cli("--generations", "1", "--out", str(out), *bad), bad[0].lstrip("-"))
     assert not out.exists()
+
+
+# ------------------------------------------------------------------ the code that wrote a checkpoint
+def test_resume_warns_when_other_agent_sources_wrote_the_checkpoint(finished, tmp_path):
+    import warnings
+
+    from biofilm.validate import RangeWarning
+
+    out = _copy_of(finished, tmp_path)
+    path = out / io.CHECKPOINT
+    arrays, meta = io.load_checkpoint(path)
+    assert meta["kernel_sources"] == simulation.kernel_sources() == finished[1]["kernel_sources"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RangeWarning)
+        Simulation.resume(str(out))                  # the same sources: silent
+    meta["kernel_sources"] = "0" * 16
+    io.save_checkpoint(path, arrays, meta)
+    with pytest.warns(RangeWarning, match="other agent sources"):
+        Simulation.resume(str(out))
+    res = _cli("--resume", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    assert "warning:" in res.stderr and "other agent sources" in res.stderr
