@@ -8,8 +8,8 @@ by a hash of every source file that defines kernels makes any change to any of t
 empty folder; an unchanged tree finds its kernels as before.
 
 The folder is ``$NUMBA_CACHE_DIR/biofilm-<key>`` when the user sets ``NUMBA_CACHE_DIR``, else
-``biofilm/__pycache__/numba-<key>`` beside the package when that is writable, else
-``~/.cache/biofilm-mechanics/numba-<key>``. :func:`configure` sets it before Numba is imported (the
+``biofilm/__pycache__/numba-<key>`` beside the package, each only if writable (then
+``~/.cache/biofilm-mechanics/numba-<key>``, then the temporary folder). :func:`configure` sets it before Numba is imported (the
 kernel packages' ``__init__`` call it first thing); only the standard library is used here. ``make
 clean`` removes the folders beside the package.
 """
@@ -17,6 +17,7 @@ clean`` removes the folders beside the package.
 import hashlib
 import os
 import sys
+import tempfile
 
 __all__ = ["source_key", "kernel_cache_dir", "configure", "KERNEL_PACKAGES"]
 
@@ -57,18 +58,36 @@ def _writable(folder):
 
 
 def kernel_cache_dir(folders=None, environ=None):
-    """The cache folder for the kernels defined in ``folders`` (default: the package's)."""
+    """The cache folder for the kernels defined in ``folders`` (default: the package's).
+
+    The first writable of ``$NUMBA_CACHE_DIR/biofilm-<key>`` (when set), ``biofilm/__pycache__/
+    numba-<key>``, ``~/.cache/biofilm-mechanics/numba-<key>`` and the same under the temporary
+    folder: Numba, given a folder it cannot write, would fall back to the unkeyed ``__pycache__``
+    beside each module, where a stale kernel can wait.
+    """
     environ = os.environ if environ is None else environ
     if folders is None:
         folders = [os.path.join(_root(), p) for p in KERNEL_PACKAGES]
     key = source_key(folders)
+    candidates = []
     user = environ.get("NUMBA_CACHE_DIR")
     if user:
-        return os.path.join(user, "biofilm-" + key)
-    beside = os.path.join(os.path.dirname(os.path.abspath(__file__)), "__pycache__")
-    if _writable(beside):
-        return os.path.join(beside, "numba-" + key)
-    return os.path.join(os.path.expanduser("~"), ".cache", "biofilm-mechanics", "numba-" + key)
+        # configure() exports its folder, so a child process (a CLI run by a test, an MPI worker)
+        # sees a keyed folder there already: the same one for the same sources.
+        name = os.path.basename(os.path.normpath(user))
+        if name.startswith(("biofilm-", "numba-")) and len(name.split("-", 1)[1]) == len(key):
+            user = os.path.dirname(os.path.normpath(user))
+        candidates.append(os.path.join(user, "biofilm-" + key))
+    candidates.append(os.path.join(os.path.dirname(os.path.abspath(__file__)), "__pycache__",
+                                   "numba-" + key))
+    candidates.append(os.path.join(os.path.expanduser("~"), ".cache", "biofilm-mechanics",
+                                   "numba-" + key))
+    candidates.append(os.path.join(tempfile.gettempdir(), f"biofilm-mechanics-{os.getuid()}",
+                                   "numba-" + key))
+    for folder in candidates:
+        if _writable(folder):
+            return folder
+    return candidates[-1]
 
 
 _configured = []

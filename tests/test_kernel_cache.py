@@ -89,3 +89,18 @@ def test_the_package_kernels_use_the_keyed_folder():
         assert kernel._cache._cache_path.startswith(folder + os.sep), kernel
     assert kernel_cache.source_key([os.path.join(kernel_cache._root(), p)
                                     for p in kernel_cache.KERNEL_PACKAGES]) in folder
+
+
+def test_a_child_process_finds_the_same_folder_and_an_unwritable_one_is_skipped(tmp_path):
+    folders = [str(tmp_path)]
+    first = kernel_cache.kernel_cache_dir(folders, environ={"NUMBA_CACHE_DIR": str(tmp_path / "c")})
+    assert first == str(tmp_path / "c" / ("biofilm-" + kernel_cache.source_key(folders)))
+    # what configure() exports is found again by a child, not nested under itself
+    assert kernel_cache.kernel_cache_dir(folders, environ={"NUMBA_CACHE_DIR": first}) == first
+    # a folder that cannot be written is skipped (Numba would fall back to the unkeyed __pycache__)
+    blocked = tmp_path / "file"
+    blocked.write_text("not a folder\n")
+    chosen = kernel_cache.kernel_cache_dir(folders, environ={"NUMBA_CACHE_DIR": str(blocked)})
+    assert not chosen.startswith(str(blocked)) and os.path.isdir(chosen)
+    assert os.path.basename(chosen).endswith(kernel_cache.source_key(folders))
+    os.rmdir(chosen)
