@@ -354,6 +354,16 @@ class Blister:
         self.factorizations += 1
         return self.ksp.getConvergedReason()
 
+    #: Shortest step in ln V that solve_to attempts. Without it a path that approaches a limit point
+    #: creeps: each step converges a little shorter than the last and restarts the cutback count,
+    #: until the step reaches the round-off of V. Measured (M = 10, H = 1, the area measure on the
+    #: fixed scale 2 delta_c, level 0; 2026-12-25): from V = 109.674 the steps converged at 3e-5,
+    #: 8e-6, ... 1e-9 in ln V toward V = 109.682128, failed solves in between (1-2 s each), and the
+    #: path made no output for 14 min. On the stand-in of tests/continuum/fem/test_step_control.py
+    #: the floor ends such a creep after 69 solves instead of 178. ConvergenceError carries the
+    #: step, which trajectories treat as a snap-through (crossed, or the path stops with exit 3).
+    min_log_step = 1e-7
+
     #: Step control of solve_to: grow the log-V step by half after at most this many iterations,
     #: shrink it to 0.7 after more than ``step_shrink_above``.
     step_grow_at_most = 4
@@ -419,8 +429,9 @@ class Blister:
 
         The step (in log V) adapts: it grows by half after a step that converged in at most four
         Newton iterations, shrinks after a slow one, and is halved when Newton fails (cutback). After
-        ``max_cutbacks`` consecutive failures ConvergenceError is raised with the step and the residual
-        history. Returns the State at V_target and the list of cutback events.
+        ``max_cutbacks`` consecutive failures, or when the step falls below :attr:`min_log_step`,
+        ConvergenceError is raised with the step and the residual history. Returns the State at
+        V_target and the list of cutback events.
         """
         V_target = validate.positive("x", V_target)
         events = []
@@ -442,6 +453,15 @@ class Blister:
                         raise ConvergenceError(
                             f"the volume step from V={V0:.6g} toward V={V_target:.6g} shrank below "
                             f"round-off", last.get("history", []), step=(V0, V_next))
+                    if log_step < self.min_log_step:
+                        # Steps that succeed ever shorter each restart the cutback count, so a path
+                        # creeping up to a limit point would never end (see min_log_step): the
+                        # path does not go on past V0 by stepping.
+                        last = events[-1] if events else {}
+                        raise ConvergenceError(
+                            f"the volume step from V={V0:.6g} toward V={V_target:.6g} shrank below "
+                            f"{self.min_log_step:g} in ln V (a limit point of the path)",
+                            last.get("history", []), step=(V0, V_next))
                 snap = self.snapshot()
                 try:
                     predicted = self.predict(V_next)
