@@ -35,7 +35,8 @@ def stack_key():
 
 PINNED = os.path.join(HERE, "pinned", stack_key() + ".json")
 
-# name -> biofilm arguments (each run with --json); volatile keys are dropped before comparing, and the
+# name -> biofilm arguments (each run with --json); volatile keys (wall times, paths, the hash of the
+# agent sources that any edit changes) are dropped before comparing, and the
 # data rows of the CSV a call writes are kept beside its JSON.
 CLI_CALLS = {
     "grow": ["grow", "--H", "0.1", "--M", "10", "--V-max", "1000", "--out", "{tmpdir}/grow.csv"],
@@ -46,7 +47,7 @@ CLI_CALLS = {
     "fit": ["fit", "{fit_data}", "--groups", "wt,mutant:0", "--starts", "2", "--out", "{tmpdir}/fit", "--no-plot"],
 }
 VOLATILE = {"seconds", "wall_seconds", "elapsed", "elapsed_s", "time_s", "runtime_s", "out", "files",
-            "threads", "steps_per_second", "version", "commit"}
+            "threads", "steps_per_second", "version", "commit", "kernel_sources"}
 # name -> keys its --json result gained after a pin was made: compared where a pin holds them, else
 # left out, so that a new key needs no re-pin of every stack while every pinned value stays checked
 ADDED_SINCE_PIN = {"agents": ("continuum_parameters",)}
