@@ -4,7 +4,9 @@ The science lives in the packages ``meshes`` (gmsh geometry), ``continuum`` (``c
 energy function f(x), growth eq. (14), regimes, fit; ``continuum.fem``: the dolfinx finite-strain model)
 and ``agents`` (Numba agent-based model). This package holds what all of them share: input validation
 (:mod:`biofilm.validate`), the one atomic file writer (:mod:`biofilm.files`), typed errors
-(:mod:`biofilm.errors`), the sweep engine (:mod:`biofilm.sweep`) and the command line (:mod:`biofilm.cli`).
+(:mod:`biofilm.errors`), the Numba cache folder keyed by the kernels' sources
+(:mod:`biofilm.kernel_cache`), the sweep engine (:mod:`biofilm.sweep`) and the command line
+(:mod:`biofilm.cli`).
 """
 
 import os
