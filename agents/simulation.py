@@ -442,13 +442,18 @@ class Simulation:
         return sim
 
 
+# taken once, at import: the sources of the code this process runs, even if the files change later
+_KERNEL_SOURCES = kernel_cache.source_key([os.path.dirname(os.path.abspath(__file__))])
+
+
 def kernel_sources():
-    """Hash of the agent model's sources (:func:`biofilm.kernel_cache.source_key` of ``agents/``).
+    """Hash of the agent model's sources (:func:`biofilm.kernel_cache.source_key` of ``agents/``) as
+    they were when this process imported them.
 
     Recorded in each checkpoint and run summary, so a run can be traced to the code that made it and
     a resume by other code is noticed.
     """
-    return kernel_cache.source_key([os.path.dirname(os.path.abspath(__file__))])
+    return _KERNEL_SOURCES
 
 
 def check_generations(generations):
