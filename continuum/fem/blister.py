@@ -455,8 +455,8 @@ class Blister:
                             f"round-off", last.get("history", []), step=(V0, V_next))
                     if log_step < self.min_log_step:
                         # Steps that succeed ever shorter each restart the cutback count, so a path
-                        # creeping up to a limit point would never end (see min_log_step): the
-                        # path does not go on past V0 by stepping.
+                        # creeping up to a limit point would go on to the round-off of V (see
+                        # min_log_step): the path does not go on past V0 by stepping.
                         last = events[-1] if events else {}
                         raise ConvergenceError(
                             f"the volume step from V={V0:.6g} toward V={V_target:.6g} shrank below "
